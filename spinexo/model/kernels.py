@@ -1,0 +1,220 @@
+"""Compiled kernels of the SGP model: rotation, inverse kinematics, Jacobian, M, C, G.
+
+All inputs are SI (m, rad, kg). Pose X = [x, y, z, alpha, beta, gamma] with the rotation
+R = Rz(gamma) @ Ry(beta) @ Rx(alpha) (fixed axes x, then y, then z; the paper's eq. (5) names
+the angles, not their order, so this order is our choice). Velocities are twists
+[v_p, w_p] and accelerations [v_p_dot, w_p_dot] in the base frame (paper eq. (6)).
+
+The closed-form dynamics follow Taghirad, "Parallel Robots", ch. 5 (see
+shared/reference/facts.md section 2): per leg a cylinder (mass m1, centre of mass c1 from the
+base joint) and a piston (mass m2, centre of mass c_p2 from the platform joint), with the
+combined transverse inertia I_xx; the platform's centre of mass is the origin of its frame.
+
+The kernels are written as plain loops and compiled with numba (``cache=True``), so one call
+costs a few microseconds instead of the tens that the same code costs as numpy calls.
+"""
+
+import numpy as np
+from numba import njit
+
+N_LEGS = 6
+N_THETA = 7  # [m_p, I_pxx, I_pyy, I_pzz, m_cylinder, m_piston, I_limb_xx] (paper eq. (23))
+
+
+@njit(cache=True)
+def skew(r):
+    """Cross-product matrix [r x], so that skew(r) @ u = r x u."""
+    out = np.zeros((3, 3))
+    out[0, 1], out[0, 2] = -r[2], r[1]
+    out[1, 0], out[1, 2] = r[2], -r[0]
+    out[2, 0], out[2, 1] = -r[1], r[0]
+    return out
+
+
+@njit(cache=True)
+def rotation(alpha, beta, gamma):
+    """R = Rz(gamma) Ry(beta) Rx(alpha), the platform's orientation in the base frame."""
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    cb, sb = np.cos(beta), np.sin(beta)
+    cg, sg = np.cos(gamma), np.sin(gamma)
+    out = np.empty((3, 3))
+    out[0, 0] = cg * cb
+    out[0, 1] = cg * sb * sa - sg * ca
+    out[0, 2] = cg * sb * ca + sg * sa
+    out[1, 0] = sg * cb
+    out[1, 1] = sg * sb * sa + cg * ca
+    out[1, 2] = sg * sb * ca - cg * sa
+    out[2, 0] = -sb
+    out[2, 1] = cb * sa
+    out[2, 2] = cb * ca
+    return out
+
+
+@njit(cache=True)
+def euler_rate_matrix(alpha, beta, gamma):
+    """E with w_p = E @ [alpha_dot, beta_dot, gamma_dot] for R = Rz Ry Rx.
+
+    Columns: Rz Ry e_x, Rz e_y, e_z. Singular at beta = +-90 deg, far outside the workspace.
+    """
+    cb, sb = np.cos(beta), np.sin(beta)
+    cg, sg = np.cos(gamma), np.sin(gamma)
+    out = np.zeros((3, 3))
+    out[0, 0], out[1, 0], out[2, 0] = cg * cb, sg * cb, -sb
+    out[0, 1], out[1, 1] = -sg, cg
+    out[2, 2] = 1.0
+    return out
+
+
+@njit(cache=True)
+def leg_vectors(pose, base_joints, platform_joints):
+    """Leg vectors L_i = x + R b_i - a_i, lengths l_i, unit vectors s_i and R b_i.
+
+    Returns (lengths (6,), units (6, 3), rotated_platform_joints (6, 3)).
+    """
+    R = rotation(pose[3], pose[4], pose[5])
+    lengths = np.empty(N_LEGS)
+    units = np.empty((N_LEGS, 3))
+    rb = np.empty((N_LEGS, 3))
+    for i in range(N_LEGS):
+        for k in range(3):
+            rb[i, k] = R[k, 0] * platform_joints[i, 0] + R[k, 1] * platform_joints[i, 1] \
+                + R[k, 2] * platform_joints[i, 2]
+        leg = pose[:3] + rb[i] - base_joints[i]
+        lengths[i] = np.sqrt(leg[0] ** 2 + leg[1] ** 2 + leg[2] ** 2)
+        units[i] = leg / lengths[i]
+    return lengths, units, rb
+
+
+@njit(cache=True)
+def jacobian_from_legs(units, rb):
+    """Row i of J is [s_i, (R b_i) x s_i], so that leg rates q_dot = J @ twist."""
+    J = np.empty((N_LEGS, 6))
+    for i in range(N_LEGS):
+        J[i, :3] = units[i]
+        J[i, 3:] = np.cross(rb[i], units[i])
+    return J
+
+
+@njit(cache=True)
+def forward_kinematics(lengths, guess, base_joints, platform_joints, tol, max_iter):
+    """Newton-Raphson on leg_lengths(X) = lengths, from the pose ``guess``.
+
+    The Newton matrix is d l / d X = J(X) @ blkdiag(I, E(X)). Returns (pose, iterations,
+    residual) where residual is the largest leg-length error in m; the caller decides whether
+    it converged (iterations == max_iter + 1 means it did not).
+    """
+    pose = guess.copy()
+    for iteration in range(max_iter + 1):
+        current, units, rb = leg_vectors(pose, base_joints, platform_joints)
+        error = current - lengths
+        residual = np.max(np.abs(error))
+        if residual < tol:
+            return pose, iteration, residual
+        if iteration == max_iter:
+            break
+        newton = jacobian_from_legs(units, rb)
+        newton[:, 3:] = np.ascontiguousarray(newton[:, 3:]) @ euler_rate_matrix(pose[3], pose[4], pose[5])
+        pose = pose - np.linalg.solve(newton, error)
+    return pose, max_iter + 1, residual
+
+
+@njit(cache=True)
+def _accumulate_leg(M, C, G, theta, s, rb, length, length_rate, v_b, omega, c1, cp2, gravity):
+    """Add one leg's J_i^T M_i J_i, J_i^T (M_i J_i_dot + C_i J_i), J_i^T G_i (paper eqs. 2-4).
+
+    Leg terms (Taghirad ch. 5, facts.md section 2) with c2 = l - c_p2:
+      m_c = (m1 c1^2 + m2 c2^2) / l^2,  m_g = (m1 c1 + m2 c2) / l,
+      m_co = m2 c2 / l - I_xx / l^2 - m_c,
+      M_i = m2 s s^T - (I_xx / l^2 + m_c) S^2,
+      C_i = [-(2 / l) m_co l_dot I - (m2 c_p2 / l^2) s v_B^T] S^2,
+      G_i = (m_g S^2 - m2 s s^T) g.
+    """
+    m1, m2, i_xx = theta[4], theta[5], theta[6]
+    c2 = length - cp2
+    m_c = (m1 * c1 * c1 + m2 * c2 * c2) / length ** 2
+    m_g = (m1 * c1 + m2 * c2) / length
+    m_co = m2 * c2 / length - i_xx / length ** 2 - m_c
+    S = skew(s)
+    S2 = S @ S
+    ss = np.outer(s, s)
+    M_leg = m2 * ss - (i_xx / length ** 2 + m_c) * S2
+    C_leg = (-(2.0 / length) * m_co * length_rate * np.eye(3)
+             - (m2 * cp2 / length ** 2) * np.outer(s, v_b)) @ S2
+    G_leg = (m_g * S2 - m2 * ss) @ gravity
+    # J_i = [I, -B] and J_i_dot = [0, -[w x] B + B [w x]] with B = [R b_i x].
+    B = skew(rb)
+    W = skew(omega)
+    J = np.zeros((3, 6))
+    J_dot = np.zeros((3, 6))
+    for k in range(3):
+        J[k, k] = 1.0
+    J[:, 3:] = -B
+    J_dot[:, 3:] = -W @ B + B @ W
+    Jt = J.T.copy()
+    M += Jt @ M_leg @ J
+    C += Jt @ (M_leg @ J_dot + C_leg @ J)
+    G += Jt @ G_leg
+
+
+@njit(cache=True)
+def _add_platform(M, C, G, theta, R, omega, gravity):
+    """Platform terms: M_p = blkdiag(m_p I, R I_p R^T), C_p = blkdiag(0, [w x] R I_p R^T),
+    G_p = [-m_p g; 0], with I_p = diag(I_pxx, I_pyy, I_pzz) in the platform frame."""
+    inertia_base = R @ np.diag(theta[1:4]) @ R.T
+    for k in range(3):
+        M[k, k] += theta[0]
+        G[k] -= theta[0] * gravity[k]
+    M[3:, 3:] += inertia_base
+    C[3:, 3:] += skew(omega) @ inertia_base
+
+
+@njit(cache=True)
+def _add_legs(M, C, G, theta, twist, lengths, units, rb, cyl_com, piston_com, gravity):
+    v, omega = twist[:3], twist[3:]
+    for i in range(N_LEGS):
+        v_b = v + np.cross(omega, rb[i])
+        _accumulate_leg(M, C, G, theta, units[i], rb[i], lengths[i], v_b @ units[i], v_b, omega,
+                        cyl_com[i], piston_com[i], gravity)
+
+
+@njit(cache=True)
+def dynamics(pose, twist, theta, base_joints, platform_joints, cyl_com, piston_com, gravity):
+    """M(X), C(X, X_dot), G(X) of M X_ddot + C X_dot + G = F (paper eqs. (1)-(4)).
+
+    theta = [m_p, I_pxx, I_pyy, I_pzz, m_cylinder, m_piston, I_limb_xx] (paper eq. (23));
+    M = M_p + sum_i M_li, and likewise C and G.
+    """
+    R = rotation(pose[3], pose[4], pose[5])
+    lengths, units, rb = leg_vectors(pose, base_joints, platform_joints)
+    M = np.zeros((6, 6))
+    C = np.zeros((6, 6))
+    G = np.zeros(6)
+    _add_platform(M, C, G, theta, R, twist[3:], gravity)
+    _add_legs(M, C, G, theta, twist, lengths, units, rb, cyl_com, piston_com, gravity)
+    return M, C, G
+
+
+@njit(cache=True)
+def regressor(pose, twist, acc, base_joints, platform_joints, cyl_com, piston_com, gravity):
+    """Y(X, X_dot, X_ddot) with Y @ theta = M X_ddot + C X_dot + G (paper eqs. (16), (24)).
+
+    The dynamics are linear in theta, so column k is the left-hand side evaluated with the unit
+    parameter vector e_k; the first four parameters only enter the platform terms, the last
+    three only the leg terms (paper eq. (24): y = [y_p, y_1 ... y_6]).
+    """
+    R = rotation(pose[3], pose[4], pose[5])
+    lengths, units, rb = leg_vectors(pose, base_joints, platform_joints)
+    Y = np.empty((6, N_THETA))
+    unit = np.zeros(N_THETA)
+    for k in range(N_THETA):
+        unit[:] = 0.0
+        unit[k] = 1.0
+        M = np.zeros((6, 6))
+        C = np.zeros((6, 6))
+        G = np.zeros(6)
+        if k < 4:
+            _add_platform(M, C, G, unit, R, twist[3:], gravity)
+        else:
+            _add_legs(M, C, G, unit, twist, lengths, units, rb, cyl_com, piston_com, gravity)
+        Y[:, k] = M @ acc + C @ twist + G
+    return Y
