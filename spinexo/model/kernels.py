@@ -122,38 +122,50 @@ def forward_kinematics(lengths, guess, base_joints, platform_joints, tol, max_it
 def _accumulate_leg(M, C, G, theta, s, rb, length, length_rate, v_b, omega, c1, cp2, gravity):
     """Add one leg's J_i^T M_i J_i, J_i^T (M_i J_i_dot + C_i J_i), J_i^T G_i (paper eqs. 2-4).
 
-    Leg terms (Taghirad ch. 5, facts.md section 2) with c2 = l - c_p2:
+    Leg terms (Taghirad ch. 5, facts.md section 2) with c2 = l - c_p2 and P = I - s s^T = -S^2:
       m_c = (m1 c1^2 + m2 c2^2) / l^2,  m_g = (m1 c1 + m2 c2) / l,
       m_co = m2 c2 / l - I_xx / l^2 - m_c,
-      M_i = m2 s s^T - (I_xx / l^2 + m_c) S^2,
-      C_i = [-(2 / l) m_co l_dot I - (m2 c_p2 / l^2) s v_B^T] S^2,
-      G_i = (m_g S^2 - m2 s s^T) g.
+      M_i = m2 s s^T + (I_xx / l^2 + m_c) P,
+      C_i = [-(2 / l) m_co l_dot I - (m2 c_p2 / l^2) s v_B^T] S^2
+          = (2 / l) m_co l_dot P + (m2 c_p2 / l^2) s (P v_B)^T,
+      G_i = (m_g S^2 - m2 s s^T) g = -m_g P g - m2 (s . g) s.
+    With B = [R b_i x], J_i = [I, -B], J_i_dot = [0, D], D = -[w x] B + B [w x], and B^T = -B,
+    J_i^T A = [A; B A], which the accumulation below uses blockwise.
     """
     m1, m2, i_xx = theta[4], theta[5], theta[6]
     c2 = length - cp2
     m_c = (m1 * c1 * c1 + m2 * c2 * c2) / length ** 2
     m_g = (m1 * c1 + m2 * c2) / length
     m_co = m2 * c2 / length - i_xx / length ** 2 - m_c
-    S = skew(s)
-    S2 = S @ S
-    ss = np.outer(s, s)
-    M_leg = m2 * ss - (i_xx / length ** 2 + m_c) * S2
-    C_leg = (-(2.0 / length) * m_co * length_rate * np.eye(3)
-             - (m2 * cp2 / length ** 2) * np.outer(s, v_b)) @ S2
-    G_leg = (m_g * S2 - m2 * ss) @ gravity
-    # J_i = [I, -B] and J_i_dot = [0, -[w x] B + B [w x]] with B = [R b_i x].
+    transverse = i_xx / length ** 2 + m_c
+    coriolis = (2.0 / length) * m_co * length_rate
+    slide = m2 * cp2 / length ** 2
+    p_vb = v_b - (s @ v_b) * s
+    s_g = s @ gravity
+    M_leg = np.empty((3, 3))
+    C_leg = np.empty((3, 3))
+    G_leg = np.empty(3)
+    for r in range(3):
+        for c in range(3):
+            projector = (1.0 if r == c else 0.0) - s[r] * s[c]
+            M_leg[r, c] = m2 * s[r] * s[c] + transverse * projector
+            C_leg[r, c] = coriolis * projector + slide * s[r] * p_vb[c]
+        G_leg[r] = -m_g * (gravity[r] - s_g * s[r]) - m2 * s_g * s[r]
     B = skew(rb)
     W = skew(omega)
-    J = np.zeros((3, 6))
-    J_dot = np.zeros((3, 6))
-    for k in range(3):
-        J[k, k] = 1.0
-    J[:, 3:] = -B
-    J_dot[:, 3:] = -W @ B + B @ W
-    Jt = J.T.copy()
-    M += Jt @ M_leg @ J
-    C += Jt @ (M_leg @ J_dot + C_leg @ J)
-    G += Jt @ G_leg
+    D = B @ W - W @ B
+    N = np.empty((3, 6))   # M_i J_i
+    K = np.empty((3, 6))   # M_i J_i_dot + C_i J_i
+    N[:, :3] = M_leg
+    N[:, 3:] = -(M_leg @ B)
+    K[:, :3] = C_leg
+    K[:, 3:] = M_leg @ D - C_leg @ B
+    M[:3, :] += N
+    M[3:, :] += B @ N
+    C[:3, :] += K
+    C[3:, :] += B @ K
+    G[:3] += G_leg
+    G[3:] += B @ G_leg
 
 
 @njit(cache=True)

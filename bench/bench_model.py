@@ -1,0 +1,61 @@
+"""Benchmark of the SGP model's hot calls (issue 2 targets: M, C, G <= 40 us; forward
+kinematics from the previous pose <= 30 us; regressor <= 60 us).
+
+Run: .venv/bin/python bench/bench_model.py   (appends to bench/RESULTS.md)
+The peer is a 6 x 6 numpy.linalg.solve in the same process, which every controller step pays
+anyway; the ratio makes the figures comparable across machines.
+"""
+
+import datetime
+import platform
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+from spinexo.model import SGP
+
+RESULTS = Path(__file__).with_name("RESULTS.md")
+
+
+def median_us(function, calls=20000, repeats=7):
+    function()
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(calls):
+            function()
+        samples.append((time.perf_counter() - start) / calls * 1e6)
+    return statistics.median(samples)
+
+
+def main():
+    sgp = SGP.default()
+    pose = sgp.home_pose + np.array([0.01, -0.02, 0.0, 0.0, 0.0, 0.05])
+    twist = np.array([0.01, 0.02, 0.0, 0.1, 0.0, 0.2])
+    acc = np.ones(6)
+    lengths = sgp.leg_lengths(pose)
+    previous = pose + 1e-4
+    matrix, vector = np.eye(6) + 0.1, np.ones(6)
+    peer = median_us(lambda: np.linalg.solve(matrix, vector))
+    rows = [
+        ("M, C, G (dynamics)", median_us(lambda: sgp.dynamics(pose, twist)), 40),
+        ("forward kinematics from the previous pose", median_us(lambda: sgp.forward_kinematics(lengths, previous)), 30),
+        ("regressor", median_us(lambda: sgp.regressor(pose, twist, acc)), 60),
+        ("inverse kinematics", median_us(lambda: sgp.leg_lengths(pose)), None),
+    ]
+    lines = [f"\n## Model ({datetime.date.today()}, {platform.machine()}, {platform.python_implementation()} "
+             f"{platform.python_version()}, median of 7 x 20000 calls)\n",
+             "| call | us | target us | ratio to a 6x6 numpy solve |", "|---|---|---|---|"]
+    for label, value, target in rows:
+        lines.append(f"| {label} | {value:.2f} | {target or '-'} | {value / peer:.1f} |")
+    lines.append(f"| peer: numpy.linalg.solve 6x6 | {peer:.2f} | - | 1.0 |")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    with RESULTS.open("a") as handle:
+        handle.write(text)
+
+
+if __name__ == "__main__":
+    main()
