@@ -12,6 +12,7 @@ import sys
 from spinexo.errors import SpinexoError
 
 COMMAND_MODULES = [
+    "spinexo.fmus.commands",
     "spinexo.model.commands",
 ]
 

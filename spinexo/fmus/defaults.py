@@ -1,0 +1,43 @@
+"""Start values that come from elsewhere in the project, named ``"<source>:<key>"`` in fmu.toml.
+
+``sgp:<key>`` reads the default robot (spinexo/model/data/default_sgp.toml, in SI through
+``spinexo.model.load_parameters``), so the plant FMU's parameter defaults are the model's by
+construction: the start values are generated from that file at build time, and a change of the
+file changes the FMU's hash and rebuilds it.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from spinexo.errors import SpinexoError
+
+
+@lru_cache(maxsize=1)
+def sgp_defaults() -> dict[str, np.ndarray]:
+    """The default robot's parameters in SI, by key (arrays of the model's shapes)."""
+    from spinexo.model import THETA_NAMES
+    from spinexo.model.parameters import default_path, load_parameters
+
+    p = load_parameters(default_path())
+    values = {name: np.asarray(getattr(p, name), dtype=float) for name in (
+        "base_joints", "platform_joints", "retracted_length", "stroke", "max_force",
+        "no_load_speed", "cylinder_com", "piston_com", "gravity", "home_pose")}
+    values.update({name: np.asarray(value) for name, value in zip(THETA_NAMES, p.theta)})
+    return values
+
+
+SOURCES = {"sgp": sgp_defaults}
+
+
+def resolve_default(reference: str, where: str):
+    """The value of ``"<source>:<key>"``; raises SpinexoError naming ``where`` if unknown."""
+    source, _, key = reference.partition(":")
+    if source not in SOURCES:
+        raise SpinexoError(f"unknown start source {source!r} (known: {', '.join(SOURCES)})", where)
+    values = SOURCES[source]()
+    if key not in values:
+        raise SpinexoError(f"{source} has no default {key!r} (known: {', '.join(values)})", where)
+    return values[key]
