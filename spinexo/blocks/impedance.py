@@ -1,0 +1,47 @@
+"""Impedance control in task space, paper eq. (10).
+
+    F = (M^ M_d^-1 - I) F_m + C^ X_dot + G^ + M^ M_d^-1 (M_d X_d_ddot - C_d X~_dot - K_d X~)
+
+with the model estimates M^(X), C^(X, X_dot), G^(X) at the estimated state. With exact
+estimates and F_m = F_e the closed loop is the impedance of eq. (8):
+F_e = M_d (X_ddot - X_d_ddot) + C_d X~_dot + K_d X~; with F_m = 0 it tracks like IDC with
+K_p = M_d^-1 K_d and K_d(IDC) = M_d^-1 C_d.
+
+Inputs: the tracking inputs (``spinexo.blocks.tracking``) and ``F_m[1..6]``; outputs ``F``,
+``theta_hat``. Parameters: ``M_d``, ``C_d``, ``K_d`` (a number s = s I, 6 diagonal values or a
+6 x 6 matrix; defaults the paper's collision simulation: 1, 100, 5000), ``theta_hat`` /
+``theta_scale``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_block, names
+from spinexo.blocks.model_terms import ModelTerms
+from spinexo.blocks.tracking import LAW_OUTPUTS, TRACKING_INPUTS, split, theta_estimate
+
+INPUTS = TRACKING_INPUTS + names("F_m", 6)
+
+
+def impedance(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "impedance",
+              where: str = "impedance", **params):
+    reader = ParamReader(params, where)
+    M_d = reader.matrix("M_d", 1.0, 6, positive_definite=True)
+    C_d = reader.matrix("C_d", 100.0, 6)
+    K_d = reader.matrix("K_d", 5000.0, 6)
+    theta = theta_estimate(reader, model)
+    reader.finish()
+    M_d_inv = np.linalg.inv(M_d)
+    eye = np.eye(6)
+
+    def output(t, x, u):
+        X, V, e, e_dot, A_d = split(u)
+        F_m = u[30:36]
+        M, C, G = model.dynamics(X, V, theta)
+        weight = M @ M_d_inv
+        F = (weight - eye) @ F_m + C @ V + G + weight @ (M_d @ A_d - C_d @ e_dot - K_d @ e)
+        return np.concatenate((F, theta))
+
+    return make_block(name, inputs=INPUTS, outputs=LAW_OUTPUTS, states=[], output_fn=output,
+                      dt=dt)

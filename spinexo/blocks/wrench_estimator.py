@@ -1,0 +1,69 @@
+"""Measured contact wrench F_m from the six pad forces (paper eq. (10): F_m replaces F_e).
+
+Inputs ``f_meas[1..6]`` (N, the normal force at each pad, pushing) and ``X_hat[1..6]``;
+output ``F_m[1..6]``: the wrench the environment (the patient) exerts on the platform, in the
+base frame, moment about the platform origin -- the sign of F_e in paper eq. (7).
+
+Pad j sits at p_j with unit normal n_j, both in the platform frame; n_j is the direction of
+the force that a pressing contact exerts on the platform. Then
+
+    F_m = sum_j f_j [R n_j; (R p_j) x (R n_j)] = blkdiag(R, R) W f,   W = [n_j; p_j x n_j]_j,
+
+with R = R(X_hat). ``wrench_mask`` (6 zeros/ones) keeps only some components (the paper fed back
+the forces in x and y only: ``wrench_mask = [1, 1, 0, 0, 0, 0]``); the default keeps all six.
+A non-finite reading counts as zero here (the supervisor trips on it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from spinexo.blocks.core import DEFAULT_DT, MM, ParamReader, make_block, names
+from spinexo.blocks.model_terms import ModelTerms
+from spinexo.errors import SpinexoError
+
+INPUTS = names("f_meas", 6) + names("X_hat", 6)
+OUTPUTS = names("F_m", 6)
+
+
+def default_pads() -> tuple[np.ndarray, np.ndarray]:
+    """Default pad positions (6, 3) m and normals (6, 3), platform frame.
+
+    ASSUMPTION, until the torso FMU's ``spinexo.fmus.pads`` exists: six pads on the inner rim
+    of the platform ring (semi-axes 65 x 85 mm, see default_sgp.toml) at 30 + 60 k deg, in the
+    plane of the platform origin, normals pointing outward (the torso inside the ring pushes
+    the platform away from it).
+    """
+    angles = np.deg2rad(30.0 + 60.0 * np.arange(6))
+    a, b = 65 * MM, 85 * MM
+    positions = np.column_stack((a * np.cos(angles), b * np.sin(angles), np.zeros(6)))
+    normals = np.column_stack((np.cos(angles) / a, np.sin(angles) / b, np.zeros(6)))
+    return positions, normals / np.linalg.norm(normals, axis=1, keepdims=True)
+
+
+def pad_wrench_matrix(positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """W (6, 6) with column j = [n_j; p_j x n_j] (platform frame)."""
+    return np.vstack((normals.T, np.cross(positions, normals).T))
+
+
+def wrench_estimator(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "wrench_estimator",
+                     where: str = "wrench_estimator", **params):
+    reader = ParamReader(params, where)
+    default_positions, default_normals = default_pads()
+    positions = reader.array("pad_positions", default_positions, (6, 3), unit="length")
+    normals = reader.array("pad_normals", default_normals, (6, 3))
+    mask = reader.vector("wrench_mask", np.ones(6), 6)
+    reader.finish()
+    lengths = np.linalg.norm(normals, axis=1)
+    if np.any(np.abs(lengths - 1.0) > 1e-6):
+        raise SpinexoError(f"pad normals must be unit vectors, lengths {lengths.tolist()}",
+                           reader.here("pad_normals"))
+    W = pad_wrench_matrix(positions, normals)
+
+    def output(t, x, u):
+        forces = np.where(np.isfinite(u[:6]), u[:6], 0.0)
+        R = model.rotation(u[6:12])
+        local = W @ forces
+        return np.concatenate((R @ local[:3], R @ local[3:])) * mask
+
+    return make_block(name, inputs=INPUTS, outputs=OUTPUTS, states=[], output_fn=output, dt=dt)
