@@ -139,6 +139,10 @@ def _expand(spec: FmuSpec, entry: dict, where: str, resolve_default) -> None:
         raise SpinexoError("every Real variable needs a unit", f"{where}.unit")
     shape = tuple(int(n) for n in entry.get("shape", ()))
     count = math.prod(shape) if shape else 1
+    # A list gives one unit per element (a pose [m, m, m, rad, rad, rad]).
+    units = list(unit) if isinstance(unit, list) else [unit] * count
+    if len(units) != count:
+        raise SpinexoError(f"{len(units)} units for {count} elements", f"{where}.unit")
     start = entry.get("start")
     if causality == "output":
         if start is not None:
@@ -159,7 +163,7 @@ def _expand(spec: FmuSpec, entry: dict, where: str, resolve_default) -> None:
     depends = entry.get("depends_on", [])
     spec.declarations.append(Declaration(base, shape, type_name))
     indices = itertools.product(*(range(1, n + 1) for n in shape)) if shape else [()]
-    for index, value in zip(indices, starts):
+    for index, value, element_unit in zip(indices, starts, units):
         name = f"{base}[{','.join(map(str, index))}]" if index else base
         if value is not None and type_name == "Boolean" and value not in (0.0, 1.0):
             raise SpinexoError(f"Boolean start must be true or false, got {value}", f"{where}.start")
@@ -176,7 +180,7 @@ def _expand(spec: FmuSpec, entry: dict, where: str, resolve_default) -> None:
             variability=variability, start=value,
             minimum=None if minimum is None else float(minimum),
             maximum=None if maximum is None else float(maximum),
-            unit=unit, description=str(description) + (f" ({name})" if index else ""),
+            unit=element_unit, description=str(description) + (f" ({name})" if index else ""),
             depends_on=resolved))
 
 
