@@ -138,8 +138,8 @@ class FmuParticipant(Participant):
         self._y = (ctypes.c_double * max(1, len(self.outputs)))()
         self._u_np = np.ctypeslib.as_array(self._u)[: len(self.inputs)]
         self._y_np = np.ctypeslib.as_array(self._y)[: len(self.outputs)]
-        self._n_in = len(self.inputs)
-        self._n_out = len(self.outputs)
+        self._n_in = ctypes.c_size_t(len(self.inputs))
+        self._n_out = ctypes.c_size_t(len(self.outputs))
         self._messages: collections.deque[str] = collections.deque(maxlen=4)
         self._fmu = None
         self._unzip_dir: str | None = None
@@ -254,11 +254,9 @@ class Fmu2Participant(FmuParticipant):
             raise
         except Exception as error:
             raise StepError(self.name, f"instantiation failed: {error}", start_time) from None
-        functions = fmu._functions
-        self._set_real = functions["fmi2SetReal"]
-        self._get_real = functions["fmi2GetReal"]
-        self._do_step = functions["fmi2DoStep"]
-        self._component = fmu.component
+        self._set_real, self._get_real = _raw(fmu, "fmi2SetReal"), _raw(fmu, "fmi2GetReal")
+        self._do_step = fmu._functions["fmi2DoStep"]
+        self._component = ctypes.c_void_p(fmu.component)
 
     def _setters(self) -> dict:
         fmu = self._fmu
@@ -305,11 +303,9 @@ class Fmu3Participant(FmuParticipant):
             raise
         except Exception as error:
             raise StepError(self.name, f"instantiation failed: {error}", start_time) from None
-        functions = fmu._functions
-        self._set_float = functions["fmi3SetFloat64"]
-        self._get_float = functions["fmi3GetFloat64"]
-        self._do_step = functions["fmi3DoStep"]
-        self._component = fmu.component
+        self._set_float, self._get_float = _raw(fmu, "fmi3SetFloat64"), _raw(fmu, "fmi3GetFloat64")
+        self._do_step = fmu._functions["fmi3DoStep"]
+        self._component = ctypes.c_void_p(fmu.component)
         self._event = ctypes.c_bool()
         self._terminate = ctypes.c_bool()
         self._early = ctypes.c_bool()
@@ -353,6 +349,15 @@ def make_fmu_participant(name: str, description: FmuDescription, inputs: list[st
     """The participant class for the FMU's FMI version."""
     cls = Fmu2Participant if description.version == 2 else Fmu3Participant
     return cls(name, description, inputs, outputs, parameters, where)
+
+
+def _raw(fmu, name: str):
+    """A separate handle on an FMI function without argtypes: the hot-path calls pass ctypes
+    objects of the exact C types (void*, unsigned[], size_t, double[]), which skips the
+    per-call argument conversion (about half the cost of a set/get of a few values)."""
+    function = fmu.dll[name]
+    function.restype = ctypes.c_int
+    return function
 
 
 def _vr_array(refs: list[int]):

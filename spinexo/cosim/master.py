@@ -184,8 +184,7 @@ def _loop(system: System, graph: FeedthroughGraph, values, sources, rows, record
     next_event = min(events) if events else -1
     next_progress = progress_every if progress and progress_every else -1
     n_rows = 0
-    take = np.take
-    fetch = values.sum
+    dot = values.dot
     for tick in range(n_ticks + 1):
         t = start + tick * step
         state["tick"], state["time"], state["rows"] = tick, t, n_rows
@@ -206,17 +205,17 @@ def _loop(system: System, graph: FeedthroughGraph, values, sources, rows, record
         if tick % record_every == 0:
             row = rows[n_rows]
             row[0] = t
-            take(values, record_index, out=row[1:])
+            row[1:] = values[record_index]
             n_rows += 1
             state["rows"] = n_rows
-        total = fetch()
-        if total != total or total in (math.inf, -math.inf):
+        total = dot(values)  # NaN or inf if any value is (or, harmlessly, on overflow)
+        if total != total or total == math.inf:
             bad = np.flatnonzero(~np.isfinite(values))
             if bad.size:
                 if tick % record_every:
                     row = rows[n_rows]
                     row[0] = t
-                    take(values, record_index, out=row[1:])
+                    row[1:] = values[record_index]
                     state["rows"] = n_rows + 1
                 raise _nan_fault(system, graph, int(bad[0]), values, t)
         for set_inputs, index, do_step, size, p in stepping:

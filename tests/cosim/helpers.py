@@ -1,0 +1,92 @@
+"""Small participants and systems that the cosim tests wire into diagrams by dotted path."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+
+from spinexo.cosim.blocks import StaticBlock
+from spinexo.cosim.participant import Participant
+
+TERMINATED: list[str] = []
+
+
+class Ramp(StaticBlock):
+    """y = slope * t (no inputs)."""
+
+    def __init__(self, name, slope=1.0):
+        self.slope = slope
+        super().__init__(name, [], ["y"])
+
+    def compute(self, u, time):
+        return np.array([self.slope * time])
+
+
+class Faulty(StaticBlock):
+    """y = u until ``at`` (s), then raises ``error`` ("value" | "interrupt") in do_step."""
+
+    def __init__(self, name, at=0.5, error="value"):
+        self.at, self.error = at, error
+        super().__init__(name, ["u"], ["y"])
+
+    def compute(self, u, time):
+        return u.copy()
+
+    def do_step(self, time, step):
+        if time >= self.at - 1e-12:
+            raise KeyboardInterrupt if self.error == "interrupt" else ValueError("the block broke")
+        super().do_step(time, step)
+
+    def terminate(self):
+        TERMINATED.append(self.name)
+
+
+def difference_velocity(dt=0.01):
+    """A sampled-data velocity estimate: x[k+1] = u[k], v[k] = (u[k] - x[k]) / dt."""
+    return control.ss([[0.0]], [[1.0]], [[-1.0 / dt]], [[1.0 / dt]], dt, inputs=["q"], outputs=["v"])
+
+
+def integrator(dt=0.0):
+    """x' = u (continuous) or x[k+1] = x[k] + dt u[k]; y = x."""
+    if dt == 0:
+        return control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]], inputs=["u"], outputs=["y"])
+    return control.ss([[1.0]], [[dt]], [[1.0]], [[0.0]], dt, inputs=["u"], outputs=["y"])
+
+
+def decay(rate=1.0):
+    """x' = -rate x, y = x (continuous, nonlinear form to exercise the generic path)."""
+    return control.nlsys(lambda t, x, u, params: -params.get("rate", rate) * x,
+                         lambda t, x, u, params: x, inputs=["u"], outputs=["y"], states=1,
+                         params={"rate": rate})
+
+
+class FakeLink(Participant):
+    """Stands in for spinexo.hil.make_link: y[i] = k * u[i] per boundary signal, like a gain."""
+
+    made: list[dict] = []
+
+    def __init__(self, url, inputs, outputs, control_step, k=2.0):
+        self.name = "link"
+        self.inputs, self.outputs = list(inputs), list(outputs)
+        self.k = k
+        self._u = np.zeros(len(inputs))
+        FakeLink.made.append({"url": url, "inputs": list(inputs), "outputs": list(outputs),
+                              "control_step": control_step, "k": k})
+
+    def setup(self, start_time):
+        pass
+
+    def set_inputs(self, values):
+        self._u[:] = values
+
+    def exit_initialization(self):
+        pass
+
+    def get_outputs(self):
+        return self.k * self._u[: len(self.outputs)]
+
+    def do_step(self, time, step):
+        pass
+
+    def terminate(self):
+        pass
