@@ -14,6 +14,7 @@ from spinexo.errors import SpinexoError
 COMMAND_MODULES = [
     "spinexo.fmus.commands",
     "spinexo.model.commands",
+    "spinexo.hil.commands",
 ]
 
 

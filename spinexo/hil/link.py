@@ -176,7 +176,6 @@ class HilLink(Participant):
         sequence, _ = session.command(p.RUN, time, self._duty)
         for attempt in range(self.options.miss_limit + 1):
             if attempt:
-                self.stats.lost += 1
                 self.stats.retransmissions += 1
                 session.command(p.RUN, time, self._duty, sequence=sequence)
             deadline = clock.monotonic_ns() + self._timeout_ns
@@ -190,6 +189,7 @@ class HilLink(Participant):
                     self._last_answered = sequence
                     return reading
                 self._count_old(reading.echo_sequence, sequence)
+            self.stats.lost += 1
         raise _Fault(f"no answer to command {sequence} after {self.options.miss_limit + 1} "
                      f"attempts of {self._timeout_ns * 1e-6:g} ms")
 

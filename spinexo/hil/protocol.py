@@ -57,7 +57,7 @@ _HEADER = struct.Struct(">2sBBIIQ")                    # 20 bytes
 _CRC = struct.Struct(">I")
 _HELLO = struct.Struct(">IIBBHHHd")                    # 24 bytes (+ 16 per aux name)
 _WELCOME = struct.Struct(">IBBHI")                     # 12 bytes (+ measurement body)
-_COMMAND = struct.Struct(">B3xd6d")                    # 60 bytes
+COMMAND_BODY = struct.Struct(">B3sd6d")                    # 60 bytes
 _MEASUREMENT = struct.Struct(">IQQHH18d")              # 168 bytes (+ 8 per aux value)
 _U32 = 1 << 32
 
@@ -161,7 +161,8 @@ def crc32(data: bytes) -> int:
     return zlib.crc32(data) & 0xFFFFFFFF
 
 
-def _seal(kind: int, header: Header, body: bytes) -> bytes:
+def seal(kind: int, header: Header, body: bytes) -> bytes:
+    """Header + body + CRC; ``encode`` is the checked way (``seal`` lets tests break rules)."""
     head = _HEADER.pack(MAGIC, VERSION, kind, header.session, header.sequence, header.time_ns)
     data = head + body
     return data + _CRC.pack(crc32(data))
@@ -198,18 +199,19 @@ def encode(packet: Packet) -> bytes:
         body = _HELLO.pack(packet.nonce, packet.step_ns, packet.rt_mode, len(packet.aux_names),
                            packet.miss_limit, packet.watchdog_ms, packet.session_timeout_ms,
                            packet.start_time)
-        return _seal(HELLO, header, body + names)
+        return seal(HELLO, header, body + names)
     if isinstance(packet, Welcome):
         body = _WELCOME.pack(packet.nonce, packet.result, len(packet.reading.aux), 0,
                              packet.step_ns)
-        return _seal(WELCOME, header, body + _reading_body(packet.reading))
+        return seal(WELCOME, header, body + _reading_body(packet.reading))
     if isinstance(packet, Command):
         duty = _check_duty(packet.duty)
-        return _seal(COMMAND, header, _COMMAND.pack(packet.mode, packet.sim_time, *duty))
+        body = COMMAND_BODY.pack(packet.mode, bytes(3), packet.sim_time, *duty)
+        return seal(COMMAND, header, body)
     if isinstance(packet, Measurement):
-        return _seal(MEASUREMENT, header, _reading_body(packet.reading))
+        return seal(MEASUREMENT, header, _reading_body(packet.reading))
     if isinstance(packet, Heartbeat):
-        return _seal(HEARTBEAT, header, b"")
+        return seal(HEARTBEAT, header, b"")
     raise ProtocolError(f"not a packet: {type(packet).__name__}")
 
 
@@ -284,9 +286,11 @@ def decode(data: bytes) -> Packet:
                                 f"{len(reading.aux)}")
         return Welcome(header, nonce, result, step_ns, reading)
     if kind == COMMAND:
-        if len(body) != _COMMAND.size:
-            raise ProtocolError(f"command body of {len(body)} bytes, expected {_COMMAND.size}")
-        mode, sim_time, *duty = _COMMAND.unpack(body)
+        if len(body) != COMMAND_BODY.size:
+            raise ProtocolError(f"command body of {len(body)} bytes, not {COMMAND_BODY.size}")
+        mode, reserved, sim_time, *duty = COMMAND_BODY.unpack(body)
+        if reserved != bytes(3):
+            raise ProtocolError("reserved command bytes are not zero")
         if mode not in COMMAND_MODE_NAMES:
             raise ProtocolError(f"unknown command mode {mode}")
         if not math.isfinite(sim_time):

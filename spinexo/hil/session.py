@@ -25,6 +25,7 @@ from spinexo.hil.stats import (REJECT_CORRUPT, REJECT_FOREIGN, REJECT_SESSION,
                                REJECT_UNEXPECTED, LinkStatistics)
 
 RECEIVE_BYTES = 2048
+READINGS_NOTE = "q_meas[1..6], f_meas[1..6] + "
 
 
 def parse_url(url: str) -> tuple[str, int]:
@@ -82,12 +83,16 @@ class HostSession:
                 pass        # an ICMP error from an earlier datagram; UDP loss is expected
             self.last_send_ns = time.monotonic_ns()
 
+    def reserve_sequence(self) -> int:
+        """Take the next command sequence number without sending (for hand-built packets)."""
+        self._sequence = (self._sequence + 1) % (1 << 32)
+        return self._sequence
+
     def command(self, mode: int, sim_time: float, duty: np.ndarray,
                 sequence: int | None = None) -> tuple[int, int]:
         """Send a command (a new sequence number unless ``sequence`` is given for a resend)."""
         if sequence is None:
-            self._sequence = (self._sequence + 1) % (1 << 32)
-            sequence = self._sequence
+            sequence = self.reserve_sequence()
         now = time.monotonic_ns()
         header = p.Header(self.session, sequence, now)
         self.send(p.encode(p.Command(header, mode, sim_time, duty)))
@@ -161,7 +166,12 @@ class HostSession:
                         self.stats.rejected[REJECT_UNEXPECTED] += 1
                     continue
                 if packet.result != p.ACCEPTED:
-                    raise SpinexoError(f"session refused: {p.RESULT_NAMES[packet.result]}", where)
+                    asked = (f" (asked for a {p.RT_MODE_NAMES[config.rt_mode]} session at "
+                             f"{config.step:g} s with the signals "
+                             f"{READINGS_NOTE}{list(config.aux_names)})"
+                             if packet.result == p.UNSUPPORTED else "")
+                    raise SpinexoError(f"session refused: {p.RESULT_NAMES[packet.result]}"
+                                       f"{asked}", where)
                 if packet.step_ns != hello.step_ns:
                     raise SpinexoError(f"session opened with a step of {packet.step_ns} ns, "
                                        f"asked for {hello.step_ns} ns", where)
