@@ -51,6 +51,7 @@ class System:
     sources: list[np.ndarray]  # sources[p][i]: the value slot feeding input i of participant p
     values: np.ndarray  # initial content of every slot (outputs, constants, override slots)
     slot_names: list[str]
+    slot_owners: list[int]  # the participant producing (outputs) or taking (constants, overrides) a slot
     record_names: list[str]
     record_slots: list[int | tuple[int, int]]  # a value slot, or (participant, input) for inputs
     overrides: list[Override]
@@ -223,15 +224,16 @@ def build_system(diagram: Diagram, hardware: str | None = None, algorithm: str |
         raise SpinexoError(f"two participants share a name: {names}")
 
     # 5. value slots
-    offsets, slot_names, position = [], [], {}
-    for p in participants:
+    offsets, slot_names, slot_owners, position = [], [], [], {}
+    for k, p in enumerate(participants):
         offsets.append(len(slot_names))
         for port in p.outputs:
             position[(p.name, port)] = len(slot_names)
             slot_names.append(f"{p.name}.{port}")
+            slot_owners.append(k)
     initial: list[float] = [0.0] * len(slot_names)
     sources = []
-    for p in participants:
+    for k, p in enumerate(participants):
         spec = diagram.components.get(p.name)
         constants = spec.inputs if spec is not None and p is not link_participant else {}
         index = []
@@ -241,12 +243,14 @@ def build_system(diagram: Diagram, hardware: str | None = None, algorithm: str |
             else:
                 index.append(len(slot_names))
                 slot_names.append(f"{p.name}.{port} (constant)")
+                slot_owners.append(k)
                 initial.append(float(constants.get(port, 0.0)))
         sources.append(np.array(index, dtype=np.intp))
 
     # 6. record list and events
     record_names, record_slots = _record(diagram, participants, components, position, alias, notes, link_participant)
-    overrides, changes = _events(diagram, participants, position, sources, alias, slot_names, initial, group)
+    overrides, changes = _events(diagram, participants, position, sources, alias, slot_names, slot_owners,
+                                 initial, group)
     values = np.array(initial, dtype=float)
     start, step = experiment.start, experiment.step
     return System(
@@ -256,6 +260,7 @@ def build_system(diagram: Diagram, hardware: str | None = None, algorithm: str |
         sources=sources,
         values=values,
         slot_names=slot_names,
+        slot_owners=slot_owners,
         record_names=record_names,
         record_slots=record_slots,
         overrides=overrides,
@@ -437,14 +442,14 @@ def _record(diagram, participants, components, position, alias, notes, link):
                 slots.append(position[(participant, port)])
             else:
                 p = by_name[participant]
-                slots.append((by_name[participant], p.inputs.index(port)))
+                slots.append((p, participants[p].inputs.index(port)))
     if len(set(names)) != len(names):
         duplicated = sorted({n for n in names if names.count(n) > 1})
         raise SpinexoError(f"signals recorded twice: {', '.join(duplicated)}", "record.signals")
     return names, slots
 
 
-def _events(diagram, participants, position, sources, alias, slot_names, initial, group):
+def _events(diagram, participants, position, sources, alias, slot_names, slot_owners, initial, group):
     start, step = diagram.experiment.start, diagram.experiment.step
     by_name = {p.name: i for i, p in enumerate(participants)}
     overrides, changes = [], []
@@ -487,10 +492,11 @@ def _events(diagram, participants, position, sources, alias, slot_names, initial
             count = 1 if direction == "input" else sum(int(np.count_nonzero(index == slot)) for index in sources)
             scalar_values.extend([float(values[k])] * count)
         slots = []
-        for (p_index, i), value in zip(targets, scalar_values):
+        for p_index, i in targets:
             slots.append(len(slot_names))
-            slot_names.append(f"override {target} -> {participants[p_index].name}.{participants[p_index].inputs[i]}")
-            initial.append(value)
+            slot_names.append(f"{participants[p_index].name}.{participants[p_index].inputs[i]} (override)")
+            slot_owners.append(p_index)
+            initial.append(0.0)  # holds the value only while the override is active
         overrides.append(Override(tick(event.time), tick(event.until) if event.until is not None else None,
                                   targets, slots, scalar_values, f"override {target} = {event.value!r}"))
     return overrides, changes

@@ -217,6 +217,7 @@ class FmuParticipant(Participant):
         self._set_variable(self._setters(), name, value, self._time)
 
     def terminate(self) -> None:
+        _FMI2_LOGS.pop(self.name.encode("utf-8"), None)
         fmu, self._fmu = self._fmu, None
         if fmu is not None:
             for call in (fmu.terminate, fmu.freeInstance):
@@ -233,18 +234,12 @@ class Fmu2Participant(FmuParticipant):
     """An FMI 2.0 co-simulation FMU."""
 
     def setup(self, start_time: float) -> None:
-        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
-        from fmpy.logging import addLoggerProxy
+        from fmpy.fmi2 import FMU2Slave
 
         self._time = start_time
         self._fmu = fmu = FMU2Slave(**self._extract())
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(
-            lambda env, instance, status, category, message: self._log(status, message))
-        callbacks.allocateMemory = defaultCallbacks.allocateMemory
-        callbacks.freeMemory = defaultCallbacks.freeMemory
-        addLoggerProxy(ctypes.byref(callbacks))
-        self._callbacks = callbacks  # kept alive for the FMU's lifetime
+        callbacks = _fmi2_callbacks()
+        _FMI2_LOGS[self.name.encode("utf-8")] = self._log
         try:
             fmu.instantiate(callbacks=callbacks)
             fmu.setupExperiment(startTime=start_time)
@@ -349,6 +344,38 @@ def make_fmu_participant(name: str, description: FmuDescription, inputs: list[st
     """The participant class for the FMU's FMI version."""
     cls = Fmu2Participant if description.version == 2 else Fmu3Participant
     return cls(name, description, inputs, outputs, parameters, where)
+
+
+_FMI2_LOGS: dict[bytes, object] = {}  # instance name -> the participant's log sink
+_FMI2_CALLBACKS = []
+
+
+def _fmi2_callbacks():
+    """One callbacks struct for every FMI 2.0 instance, its logger routed by instance name.
+
+    fmpy's native logger proxy (which formats the variadic message) keeps one Python logger
+    per process, so the routing happens here; messages of instances that are not ours are
+    printed the way fmpy prints them.
+    """
+    if not _FMI2_CALLBACKS:
+        from fmpy.fmi1 import printLogMessage
+        from fmpy.fmi2 import defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+        from fmpy.logging import addLoggerProxy
+
+        def route(env, instance, status, category, message):
+            sink = _FMI2_LOGS.get(instance)
+            if sink is not None:
+                sink(status, message)
+            else:
+                printLogMessage(env, instance, status, category, message)
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(route)
+        callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        callbacks.freeMemory = defaultCallbacks.freeMemory
+        addLoggerProxy(ctypes.byref(callbacks))
+        _FMI2_CALLBACKS.append(callbacks)
+    return _FMI2_CALLBACKS[0]
 
 
 def _raw(fmu, name: str):

@@ -87,6 +87,9 @@ def simulate(system: System, progress=None, progress_every: int = 0) -> Outcome:
         except KeyboardInterrupt:
             raise Fault(None, None, state.get("time", system.start), "interrupted (Ctrl-C)")
         except StepError as error:
+            bad = np.flatnonzero(~np.isfinite(values))
+            if bad.size:  # a participant refused a NaN: the NaN is the cause to report
+                raise _nan_fault(system, int(bad[0]), values, error.time)
             raise Fault(error.component, error.signal, error.time, error.reason)
         except Fault:
             raise
@@ -217,7 +220,7 @@ def _loop(system: System, graph: FeedthroughGraph, values, sources, rows, record
                     row[0] = t
                     row[1:] = values[record_index]
                     state["rows"] = n_rows + 1
-                raise _nan_fault(system, graph, int(bad[0]), values, t)
+                raise _nan_fault(system, int(bad[0]), values, t)
         for set_inputs, index, do_step, size, p in stepping:
             state["who"] = p
             if set_inputs is not None:
@@ -231,10 +234,9 @@ def _loop(system: System, graph: FeedthroughGraph, values, sources, rows, record
     return n_rows, n_ticks
 
 
-def _nan_fault(system: System, graph: FeedthroughGraph, slot: int, values, t: float) -> Fault:
-    name = system.slot_names[slot]
-    component = system.participants[int(graph.owner[slot])].name if slot < graph.n_outputs else None
-    return Fault(component, name, t, f"{values[slot]} on a connection")
+def _nan_fault(system: System, slot: int, values, t: float) -> Fault:
+    component = system.participants[system.slot_owners[slot]].name
+    return Fault(component, system.slot_names[slot], t, f"{values[slot]} on a connection")
 
 
 def _schedule(system: System) -> dict[int, list]:
@@ -254,10 +256,12 @@ def _apply_events(items, system: System, values, sources, record_index, state) -
             state["who"] = event.participant
             system.participants[event.participant].set_parameter(event.name, event.value)
         elif action == "start":
-            for (p, i), slot in zip(event.targets, event.slots):
+            for (p, i), slot, value in zip(event.targets, event.slots, event.values):
+                values[slot] = value
                 sources[p][i] = slot
         else:
-            for p, i in event.targets:
+            for (p, i), slot in zip(event.targets, event.slots):
                 sources[p][i] = system.sources[p][i]
+                values[slot] = 0.0
     record_index[:] = _record_index(system, sources)
     state["who"] = None
