@@ -4,7 +4,8 @@
 ``spinexo.model.load_parameters``), so the plant FMU's parameter defaults are the model's by
 construction: the start values are generated from that file at build time, and a change of the
 file changes the FMU's hash and rebuilds it. ``actuator:<key>`` are the DC motor parameters
-derived from the same file (``spinexo.fmus.actuators``).
+derived from the same file (``spinexo.fmus.actuators``); ``pads:<key>`` the contact pads
+(``spinexo.fmus.pads``).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import numpy as np
 
 from spinexo.errors import SpinexoError
 from spinexo.fmus.actuators import actuator_defaults
+from spinexo.fmus.pads import pad_defaults
 
 
 @lru_cache(maxsize=1)
@@ -32,7 +34,7 @@ def sgp_defaults() -> dict[str, np.ndarray]:
     return {key: np.asarray(value, dtype=float) for key, value in values.items()}
 
 
-SOURCES = {"sgp": sgp_defaults, "actuator": actuator_defaults}
+SOURCES = {"sgp": sgp_defaults, "actuator": actuator_defaults, "pads": pad_defaults}
 
 
 def resolve_default(reference: str, where: str):
