@@ -106,7 +106,8 @@ def _command_bytes(session: int, sequence: int, duty, *, crc_ok: bool = True) ->
 
 
 def run_check(url: str, mode: str = "soft", step: float = 0.001, cycles: int = 1000,
-              amplitude: float = 0.02, watchdog_ms: int = 100) -> list[Verdict]:
+              amplitude: float = 0.02, watchdog_ms: int = 100,
+              handshake_timeout: float = 2.0) -> list[Verdict]:
     """All verdicts, in the order of docs/crio-protocol.md's conformance list."""
     rt_mode = {"lockstep": p.LOCKSTEP, "soft": p.SOFT, "hard": p.SOFT}.get(mode)
     if rt_mode is None:
@@ -117,7 +118,8 @@ def run_check(url: str, mode: str = "soft", step: float = 0.001, cycles: int = 1
     try:
         try:
             first = session.open(SessionConfig(step=step, rt_mode=rt_mode,
-                                               watchdog_ms=watchdog_ms))
+                                               watchdog_ms=watchdog_ms),
+                                 timeout=handshake_timeout)
         except SpinexoError as error:
             return [Verdict("handshake", False, str(error))]
         sane = (np.all(np.isfinite(first.q)) and np.all(np.isfinite(first.f))

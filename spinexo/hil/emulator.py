@@ -341,7 +341,7 @@ class Emulator:
         reading = self._reading(session, status)
         if echo_time is not None:
             reading = dataclasses.replace(reading, echo_time_ns=echo_time)
-        header = p.Header(session.ident, session.tick, time.monotonic_ns())
+        header = p.Header(session.ident, session.tick % (1 << 32), time.monotonic_ns())
         self.counts["measurements"] += 1
         self._send(p.encode(p.Measurement(header, reading)), session.peer)
 

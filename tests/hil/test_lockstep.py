@@ -19,7 +19,7 @@ def controller(k: int, y: np.ndarray) -> np.ndarray:
     return 40.0 * (target - y[:6]) - 0.002 * y[6:12]
 
 
-def run(participant, steps: int, duty_scale: float = 1.0) -> np.ndarray:
+def run(participant, steps: int, duty_scale: float = 1.0, step: float = STEP) -> np.ndarray:
     """Master-style loop; returns the outputs after each step (rows), also after a fault."""
     rows = []
     participant.setup(0.0)
@@ -30,7 +30,7 @@ def run(participant, steps: int, duty_scale: float = 1.0) -> np.ndarray:
         rows.append(y)
         for k in range(steps):
             participant.set_inputs(duty_scale * controller(k, y))
-            participant.do_step(k * STEP, STEP)
+            participant.do_step(k * step, step)
             y = participant.get_outputs().copy()
             rows.append(y)
     finally:
