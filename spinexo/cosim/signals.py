@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 from spinexo.errors import SpinexoError
 
-_REFERENCE = re.compile(r"^\s*([A-Za-z_][\w-]*)\.([A-Za-z_]\w*)\s*(?:\[\s*(\d+)\s*(?::\s*(\d+)\s*)?\])?\s*$")
-_INDEXED = re.compile(r"^([A-Za-z_]\w*)\[(\d+)\]$")
+_REFERENCE = re.compile(r"^\s*([A-Za-z_][\w-]*)\.([^\s\[\]]+?)\s*(?:\[\s*(\d+)\s*(?::\s*(\d+)\s*)?\])?\s*$")
+_INDEXED = re.compile(r"^([^\s\[\]]+)\[(\d+)\]$")
 
 
 @dataclass(frozen=True)
