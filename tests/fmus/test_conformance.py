@@ -18,6 +18,10 @@ from tests.fmus.slave import Slave
 SCENARIOS = {
     "test_gain": ({"k": 3.0}, {"u": -2.0}),
     "test_oscillator": ({"m": 0.5, "k": 80.0, "x0": 0.01}, {"u": 2.0}),
+    "sgp_plant": ({"actuator_model": 1, "internal_step": 2.5e-4},
+                  {"duty[1]": 0.8, "duty[4]": -0.5, "duty[5]": 1.0, "f_ext[3]": -2.0}),
+    "torso": ({"environment": 1}, {"x[1]": 0.002, "x[2]": -0.001, "v[2]": 0.01}),
+    "sensors": ({"seed": 3}, {"q[1]": 0.17, "q[5]": 0.12, "f_pad[1]": 5.0, "f_pad[6]": 0.5}),
 }
 NAMES = available()
 
