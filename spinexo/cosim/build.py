@@ -80,8 +80,8 @@ class _Component:
         if kind == "fmu":
             from spinexo.cosim.fmu import FmuDescription, resolve_fmu_path
 
-            path = resolve_fmu_path(spec.source, diagram.base_dir, f"{spec.where}.fmu")
-            self.description = FmuDescription(path, f"{spec.where}.fmu")
+            path = resolve_fmu_path(spec.source, diagram.base_dir, spec.locate("fmu"))
+            self.description = FmuDescription(path, spec.locate("fmu"))
             self.inputs, self.outputs = self.description.inputs, self.description.outputs
         elif kind in ("controller", "system"):
             self.system = _make_system(spec)
@@ -310,7 +310,7 @@ def _make_participant(component: _Component, links, overridden: set[str], notes:
         if idle:
             notes.append(f"{spec.name}: unconnected FMU inputs keep their start values: {', '.join(idle)}")
         return make_fmu_participant(spec.name, component.description, used, component.outputs,
-                                    spec.parameters, spec.where)
+                                    spec.parameters, spec.where, spec.locate)
     unfed = [port for port in component.inputs if port not in connected and port not in spec.inputs]
     if unfed:
         raise SpinexoError(f"inputs not connected: {', '.join(unfed)} (connect them or give constants with "

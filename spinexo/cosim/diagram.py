@@ -58,6 +58,11 @@ class ComponentSpec:
     x0: list | None
     substeps: int
     where: str
+    field_where: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def locate(self, name: str) -> str:
+        """Where a field (``"fmu"``, ``"parameters.k"``...) was given: file location or ``--set``."""
+        return self.field_where.get(name, f"{self.where}.{name}")
 
 
 @dataclass(frozen=True)
@@ -160,6 +165,8 @@ def apply_overrides(raw: dict, overrides: list[str]) -> set[str]:
             components[head].setdefault("parameters", {})[rest] = value
             done.add(f"components.{head}.parameters.{rest}")
         elif rest in _COMPONENT_KEYS - {"parameters", "inputs"}:
+            if rest == "fmu" and isinstance(value, str) and not value.startswith("builtin:"):
+                value = str(Path(value).expanduser().absolute())  # relative to where the command runs
             components[head][rest] = value
             done.add(f"components.{head}.{rest}")
         else:
@@ -290,10 +297,12 @@ class _Validator:
         substeps = spec.get("substeps", 1)
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
             self.fail(f"{dotted}.substeps", f"expected a whole number >= 1, got {substeps!r}")
+        prefix = f"{dotted}."
+        field_where = {key[len(prefix):]: self.where(key) for key in self.overridden if key.startswith(prefix)}
         return ComponentSpec(
             name=name, kind=kind, source=source, parameters=parameters, inputs=inputs, rate=rate,
             group=group, feedthrough=feedthrough, x0=to_si(x0, self.where(f"{dotted}.x0")) if x0 else None,
-            substeps=substeps, where=self.where(dotted),
+            substeps=substeps, where=self.where(dotted), field_where=field_where,
         )
 
     def table_of_values(self, table, dotted: str) -> dict:

@@ -87,8 +87,12 @@ class FmuDescription:
             structure.setdefault(name, set(inputs))
         return structure
 
-    def check(self, inputs: list[str], outputs: list[str], parameters: list[str]) -> None:
-        """Raise one ``SpinexoError`` listing every variable the diagram needs and the FMU lacks."""
+    def check(self, inputs: list[str], outputs: list[str], parameters: list[str], locate=None) -> None:
+        """Raise one ``SpinexoError`` listing every variable the diagram needs and the FMU lacks.
+
+        ``locate(field)`` names where a parameter was given (for the message); without it the
+        FMU's own location is used.
+        """
         problems = []
         for names, causality in ((inputs, "input"), (outputs, "output")):
             candidates = self.inputs if causality == "input" else self.outputs
@@ -101,16 +105,18 @@ class FmuDescription:
                     problems.append(f"{name} is a {variable.causality}, not an {causality}")
                 elif variable.type not in _REAL or variable.shape:
                     problems.append(f"{name} is {variable.type}, not a scalar Real/Float64")
-        for name in parameters:
-            variable = self.variables.get(name)
-            if variable is None:
-                near = closest(name, self.parameters) or closest(name, list(self.variables))
-                problems.append(f"no parameter {name}" + (f" (closest: {', '.join(near)})" if near else ""))
-            elif variable.causality not in ("parameter", "input") or variable.variability in ("constant",):
-                problems.append(f"{name} is a {variable.variability} {variable.causality}; "
-                                "only parameters (and inputs' start values) can be set")
         if problems:
             raise SpinexoError(f"{self.path.name} does not fit the diagram: " + "; ".join(problems), self.where)
+        for name in parameters:
+            variable = self.variables.get(name)
+            where = locate(f"parameters.{name}") if locate else self.where
+            if variable is None:
+                near = closest(name, self.parameters) or closest(name, list(self.variables))
+                raise SpinexoError(f"{self.path.name} has no parameter {name}"
+                                   + (f" (closest: {', '.join(near)})" if near else ""), where)
+            if variable.causality not in ("parameter", "input") or variable.variability == "constant":
+                raise SpinexoError(f"{name} is a {variable.variability} {variable.causality} of "
+                                   f"{self.path.name}; only parameters (and inputs' start values) can be set", where)
 
     def is_tunable(self, name: str) -> bool:
         variable = self.variables[name]
@@ -121,8 +127,9 @@ class FmuParticipant(Participant):
     """Base for the FMI 2.0 / 3.0 participants: arrays, parameters, errors, clean-up."""
 
     def __init__(self, name: str, description: FmuDescription, inputs: list[str], outputs: list[str],
-                 parameters: dict, where: str):
-        description.check(inputs, outputs, list(parameters))
+                 parameters: dict, where: str, locate=None):
+        description.check(inputs, outputs, list(parameters), locate)
+        self._locate = locate or (lambda field: f"{where}.{field}")
         self.name = name
         self.inputs = list(inputs)
         self.outputs = list(outputs)
@@ -196,10 +203,10 @@ class FmuParticipant(Participant):
                 setters["string"](vr, [str(value)])
             else:
                 raise SpinexoError(f"parameter {name} has type {variable.type}, which spinexo cannot set",
-                                   f"{self.where}.parameters.{name}")
+                                   self._locate(f"parameters.{name}"))
         except (TypeError, ValueError):
             raise SpinexoError(f"parameter {name} expects a {variable.type}, got {value!r}",
-                               f"{self.where}.parameters.{name}") from None
+                               self._locate(f"parameters.{name}")) from None
         except SpinexoError:
             raise
         except Exception as error:
@@ -340,10 +347,10 @@ class Fmu3Participant(FmuParticipant):
 
 
 def make_fmu_participant(name: str, description: FmuDescription, inputs: list[str], outputs: list[str],
-                         parameters: dict, where: str) -> FmuParticipant:
+                         parameters: dict, where: str, locate=None) -> FmuParticipant:
     """The participant class for the FMU's FMI version."""
     cls = Fmu2Participant if description.version == 2 else Fmu3Participant
-    return cls(name, description, inputs, outputs, parameters, where)
+    return cls(name, description, inputs, outputs, parameters, where, locate)
 
 
 _FMI2_LOGS: dict[bytes, object] = {}  # instance name -> the participant's log sink

@@ -44,7 +44,7 @@ class Fault(Exception):
 class Outcome:
     """What ``simulate`` returns: the recorded rows and how the run ended."""
 
-    def __init__(self, names, rows, status, reason, fault, ticks, wall_time, init_sweeps):
+    def __init__(self, names, rows, status, reason, fault, ticks, wall_time, init_sweeps, loop_time):
         self.names = names
         self.rows = rows  # (n, 1 + len(names)) float64: time, then the recorded signals
         self.status = status
@@ -53,6 +53,7 @@ class Outcome:
         self.ticks = ticks  # macro steps completed
         self.wall_time = wall_time
         self.init_sweeps = init_sweeps
+        self.loop_time = loop_time  # s spent in the stepping loop (without setup and initialisation)
 
 
 def simulate(system: System, progress=None, progress_every: int = 0) -> Outcome:
@@ -82,6 +83,7 @@ def simulate(system: System, progress=None, progress_every: int = 0) -> Outcome:
     try:
         try:
             init_sweeps = _initialise(system, graph, values, sources, state)
+            state["loop_started"] = clock.perf_counter()
             n_rows, ticks_done = _loop(system, graph, values, sources, rows, record_index, state,
                                        progress, progress_every)
         except KeyboardInterrupt:
@@ -116,8 +118,10 @@ def simulate(system: System, progress=None, progress_every: int = 0) -> Outcome:
                 participant.terminate()
             except Exception:  # terminate must not hide the run's own outcome
                 pass
-    wall = clock.perf_counter() - started
-    return Outcome(system.record_names, rows[:n_rows].copy(), status, reason, fault, ticks_done, wall, init_sweeps)
+    ended = clock.perf_counter()
+    loop = ended - state.get("loop_started", ended)
+    return Outcome(system.record_names, rows[:n_rows].copy(), status, reason, fault, ticks_done, ended - started,
+                   init_sweeps, loop)
 
 
 def _record_index(system: System, sources) -> np.ndarray:

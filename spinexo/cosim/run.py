@@ -36,11 +36,13 @@ class RunResult:
     notes: list[str] = field(default_factory=list)
     metadata: dict = field(default_factory=dict)
     ticks: int = 0  # macro steps done
-    wall_time: float = 0.0  # s
+    wall_time: float = 0.0  # s, everything from setup to terminate
+    loop_time: float = 0.0  # s, the stepping loop alone
 
     @property
     def time_per_step(self) -> float:
-        return self.wall_time / self.ticks if self.ticks else float("nan")
+        """Seconds per macro step in the stepping loop."""
+        return self.loop_time / self.ticks if self.ticks else float("nan")
 
 
 def run_diagram(diagram: Diagram, options: RunOptions = RunOptions()) -> RunResult:
@@ -50,7 +52,7 @@ def run_diagram(diagram: Diagram, options: RunOptions = RunOptions()) -> RunResu
     progress = None
     every = 0
     if options.progress is not None:
-        every = max(1, total // 200)
+        every = max(1000, total // 200)  # short runs show no progress
 
         def progress(tick):
             options.progress(tick, total)
@@ -75,11 +77,13 @@ def run_diagram(diagram: Diagram, options: RunOptions = RunOptions()) -> RunResu
         "macro_steps": outcome.ticks,
         "initialisation_sweeps": outcome.init_sweeps,
         "wall_time_s": outcome.wall_time,
+        "loop_time_s": outcome.loop_time,
         "notes": system.notes,
         "versions": package_versions(),
     }
     result = RunResult(signals, outcome.status, outcome.reason, fault=outcome.fault, notes=system.notes,
-                       metadata=metadata, ticks=outcome.ticks, wall_time=outcome.wall_time)
+                       metadata=metadata, ticks=outcome.ticks, wall_time=outcome.wall_time,
+                       loop_time=outcome.loop_time)
     if options.out_dir is not None:
         out = Path(options.out_dir)
         out.mkdir(parents=True, exist_ok=True)

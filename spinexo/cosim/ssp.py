@@ -86,7 +86,7 @@ def export_ssp(diagram: Diagram, out: str | Path) -> list[str]:
             parameter_set = ET.SubElement(values, _q("ssv:ParameterSet"), {"version": "1.0", "name": "parameters"})
             parameters = ET.SubElement(parameter_set, _q("ssv:Parameters"))
             for key, value in spec.parameters.items():
-                description.check([], [], [key])
+                description.check([], [], [key], spec.locate)
                 parameter = ET.SubElement(parameters, _q("ssv:Parameter"), {"name": key})
                 ET.SubElement(parameter, _q(f"ssv:{_ssv_type(description.variables[key].type)}"),
                               {"value": _literal(value)})

@@ -1,0 +1,183 @@
+"""``spinexo run``, ``spinexo show``, ``spinexo validate`` and ``spinexo export-ssp``."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from spinexo.errors import SpinexoError
+
+
+def register(subparsers) -> None:
+    run = subparsers.add_parser("run", help="run a diagram (TOML or SSP) and write its results",
+                                description="Run a diagram and write results.csv, results.mat and run.json.")
+    run.add_argument("diagram", help="diagram file (.toml, or .ssp made by any tool)")
+    run.add_argument("--out", default=None, help="results folder (default: results/<diagram name>)")
+    _add_set(run)
+    run.add_argument("--algorithm", choices=["gauss-seidel", "jacobi"], default=None,
+                     help="stepping algorithm (default: the diagram's experiment.algorithm)")
+    run.add_argument("--hardware", default=None, metavar="udp://HOST:PORT",
+                     help="replace the diagram's hardware group by the cRIO (or its emulator) at this address")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.set_defaults(handler=run_command)
+
+    show = subparsers.add_parser("show", help="draw a diagram (components, ports, connections)")
+    show.add_argument("diagram", help="diagram file (.toml or .ssp)")
+    show.add_argument("--out", default=None, help="picture file, .png/.svg/.pdf (default: <diagram name>.png)")
+    _add_set(show)
+    show.set_defaults(handler=show_command)
+
+    validate = subparsers.add_parser("validate", help="check an FMU: FMPy's validation and spinexo's checks")
+    validate.add_argument("fmu", help="FMU file, or builtin:NAME")
+    validate.set_defaults(handler=validate_command)
+
+    export = subparsers.add_parser("export-ssp", help="write the FMU part of a diagram as an SSP 1.0 file")
+    export.add_argument("diagram", help="diagram file")
+    export.add_argument("out", help="output .ssp file")
+    _add_set(export)
+    export.set_defaults(handler=export_command)
+
+
+def _add_set(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--set", action="append", default=[], metavar="COMPONENT.FIELD=VALUE",
+                        help="override a component field or parameter (repeatable), e.g. plant.fmu=my.fmu")
+
+
+def run_command(args) -> int:
+    from spinexo.cosim.diagram import load_diagram
+    from spinexo.cosim.run import RunOptions, run_diagram
+
+    diagram = load_diagram(args.diagram, args.set)
+    out = Path(args.out) if args.out else Path("results") / diagram.name
+    bar = None
+    progress = None
+    if not args.no_progress:
+        from tqdm import tqdm
+
+        started = time.perf_counter()
+
+        def progress(tick, total):
+            nonlocal bar
+            if bar is None and time.perf_counter() - started > 1.0:  # long runs only
+                bar = tqdm(total=total, unit="step", unit_scale=True, leave=False, mininterval=0.5)
+            if bar is not None:
+                bar.update(tick - bar.n)
+
+    options = RunOptions(out_dir=out, algorithm=args.algorithm, hardware=args.hardware,
+                         overrides=tuple(args.set), progress=progress)
+    try:
+        result = run_diagram(diagram, options)
+    finally:
+        if bar is not None:
+            bar.close()
+    print(summary(diagram, result))
+    if result.status == "completed":
+        return 0
+    return 130 if result.fault and "Ctrl-C" in result.fault["reason"] else 1
+
+
+def summary(diagram, result) -> str:
+    """One screen: what ran, how it ended, how fast, where the files are, the last values."""
+    meta = result.metadata
+    lines = [f"diagram    {diagram.name}" + (f"  ({diagram.path})" if diagram.path else "")]
+    parts = ", ".join(f"{name} ({info['type']}, rate {info['rate']})" for name, info in meta["participants"].items())
+    lines.append(f"components {parts}")
+    lines.append(f"algorithm  {meta['algorithm']}, step {meta['experiment']['step']:g} s, "
+                 f"{result.ticks} macro steps in {result.wall_time:.3g} s "
+                 f"({result.time_per_step * 1e6:.1f} us per step in the loop)")
+    status = result.status.upper() + (f": {result.reason}" if result.reason else "")
+    lines.append(f"status     {status}")
+    signals = result.signals
+    if len(signals):
+        lines.append(f"recorded   {len(signals.dtype.names) - 1} signals x {len(signals)} points, "
+                     f"t = {signals['time'][0]:g} .. {signals['time'][-1]:g} s")
+        names = list(signals.dtype.names[1:])
+        shown = names[:12]
+        width = max((len(n) for n in shown), default=0)
+        for name in shown:
+            column = signals[name]
+            lines.append(f"  {name:<{width}}  last {column[-1]: .6g}   min {np.nanmin(column): .6g}   "
+                         f"max {np.nanmax(column): .6g}" if np.isfinite(column).any() else f"  {name:<{width}}  no finite values")
+        if len(names) > len(shown):
+            lines.append(f"  ... and {len(names) - len(shown)} more in the files")
+    for note in result.notes:
+        lines.append(f"note       {note}")
+    for kind, path in result.files.items():
+        lines.append(f"{kind:<10} {path}")
+    return "\n".join(lines)
+
+
+def show_command(args) -> int:
+    from spinexo.cosim.diagram import load_diagram
+    from spinexo.cosim.picture import draw_diagram
+
+    diagram = load_diagram(args.diagram, args.set)
+    out = draw_diagram(diagram, args.out or f"{diagram.name}.png")
+    print(f"wrote {out}")
+    return 0
+
+
+def validate_command(args) -> int:
+    problems = validate_fmu(args.fmu)
+    if problems:
+        print(f"{args.fmu}: {len(problems)} problem(s)")
+        for problem in problems:
+            print(f"  - {problem}")
+        return 1
+    print(f"{args.fmu}: OK")
+    return 0
+
+
+def validate_fmu(source: str) -> list[str]:
+    """FMPy's validation, then spinexo's: version, co-simulation, names, one step from start."""
+    from fmpy.validation import validate_fmu as fmpy_validate
+
+    from spinexo.cosim.fmu import FmuDescription, make_fmu_participant, resolve_fmu_path
+    from spinexo.cosim.signals import parse_reference
+
+    path = resolve_fmu_path(source, Path.cwd(), source)
+    try:
+        problems = list(fmpy_validate(str(path)))
+    except Exception as error:  # a broken archive makes FMPy raise instead of listing
+        raise SpinexoError(f"FMPy cannot read it: {error}", str(path)) from None
+    description = FmuDescription(path, str(path))  # FMI version, co-simulation (raises)
+    for name in description.inputs + description.outputs:
+        try:
+            parse_reference(f"c.{name}", name)
+        except SpinexoError:
+            problems.append(f"variable {name!r} cannot be named in a diagram (use name or name[i])")
+        if description.variables[name].type not in ("Real", "Float64"):
+            problems.append(f"{name} is {description.variables[name].type}; spinexo connects Real/Float64 only")
+    if problems:
+        return problems
+    participant = make_fmu_participant("validate", description, description.inputs, description.outputs, {}, source)
+    try:
+        participant.setup(0.0)
+        participant.exit_initialization()
+        start = np.array(participant.get_outputs())
+        participant.set_inputs(np.array([float(description.variables[n].start or 0.0) for n in participant.inputs]))
+        participant.do_step(0.0, 1e-3)
+        after = participant.get_outputs()
+        bad = [n for n, v in zip(participant.outputs, np.concatenate([start, after])) if not np.isfinite(v)]
+        if bad:
+            problems.append(f"outputs not finite at the start or after one 1 ms step: {', '.join(bad)}")
+    except SpinexoError as error:
+        problems.append(f"a first step from the start values failed: {error}")
+    finally:
+        participant.terminate()
+    return problems
+
+
+def export_command(args) -> int:
+    from spinexo.cosim.diagram import load_diagram
+    from spinexo.cosim.ssp import export_ssp
+
+    diagram = load_diagram(args.diagram, args.set)
+    left_out = export_ssp(diagram, args.out)
+    print(f"wrote {args.out}")
+    for item in left_out:
+        print(f"  not in the SSP (not an FMU): {item}")
+    return 0
