@@ -12,6 +12,7 @@ import sys
 from spinexo.errors import SpinexoError
 
 COMMAND_MODULES = [
+    "spinexo.cosim.commands",
     "spinexo.fmus.commands",
     "spinexo.model.commands",
     "spinexo.hil.commands",
