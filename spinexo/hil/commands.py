@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import gc
 import json
+import os
 import signal
 import sys
 import threading
@@ -27,6 +29,9 @@ def register(subparsers) -> None:
     emulator.add_argument("--seed", type=int, default=0, help="session ids")
     emulator.add_argument("--duration", type=float, default=None,
                           help="exit after this many seconds")
+    emulator.add_argument("--rt-priority", type=int, default=0,
+                          help="run under SCHED_FIFO at this priority (1-99; needs the right; "
+                               "0: normal scheduling)")
     faults = emulator.add_argument_group("fault injection")
     faults.add_argument("--loss", type=float, default=0.0, help="packet loss rate (both ways)")
     faults.add_argument("--burst-rate", type=float, default=0.0,
@@ -80,6 +85,9 @@ def run_emulator(args) -> int:
         host, port = emulator.bind(args.host, args.port)
     except OSError as error:
         raise SpinexoError(f"cannot bind: {error}", f"crio-emulator --port {args.port}") from None
+    if args.rt_priority:
+        set_realtime_priority(args.rt_priority)
+    gc.freeze()             # the loop allocates little; keep collections from walking numpy
     done = threading.Event()
     for signum in (signal.SIGTERM, signal.SIGINT):
         signal.signal(signum, lambda *_: done.set())
@@ -91,6 +99,15 @@ def run_emulator(args) -> int:
     emulator.serve(done.is_set)
     print("statistics " + json.dumps(emulator.statistics()), flush=True)
     return 0
+
+
+def set_realtime_priority(priority: int) -> None:
+    """SCHED_FIFO for this process (Linux), as a lab host or the cRIO's timed loop would run."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (AttributeError, OSError, ValueError) as error:
+        raise SpinexoError(f"cannot set SCHED_FIFO priority {priority}: {error}",
+                           "crio-emulator --rt-priority") from None
 
 
 def run_check_command(args) -> int:

@@ -126,6 +126,7 @@ class Emulator:
                 self._housekeeping(time.monotonic_ns())
                 self._flush(now)
         finally:
+            self._receive_all()         # what already arrived (e.g. the host's stop) counts
             if self.session is not None:
                 self._close("emulator shut down")
             self._flush(time.monotonic_ns() + 10**12)

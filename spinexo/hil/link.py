@@ -207,6 +207,7 @@ class HilLink(Participant):
         deadline = clock.monotonic_ns() + self._timeout_ns
         fresh = None
         newest = self._tick
+        superseded = 0
         while (got := session.receive(deadline if fresh is None else 0)) is not None:
             measurement, arrival = got
             reading = measurement.reading
@@ -222,12 +223,14 @@ class HilLink(Participant):
                     not p.sequence_newer(reading.echo_sequence, sequence):
                 self.stats.rtt_ns.append(arrival - reading.echo_time_ns)
                 self._last_answered = reading.echo_sequence
+            superseded += fresh is not None
             newest = reading.tick
             fresh = reading
         if fresh is None:
             self._missed(f"no measurement within {self._timeout_ns * 1e-6:g} ms")
             return None
-        self.stats.lost += fresh.tick - self._tick - 1
+        self.stats.lost += fresh.tick - self._tick - 1 - superseded
+        self.stats.superseded += superseded
         on_time = fresh.echo_sequence == sequence and fresh.tick == self._tick + 1
         self._tick = fresh.tick
         if on_time:

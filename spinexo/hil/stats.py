@@ -24,6 +24,7 @@ class LinkStatistics:
     late: int = 0
     duplicate: int = 0
     retransmissions: int = 0
+    superseded: int = 0             # real time: received, but a newer one came in the same cycle
     saturated_duties: int = 0
     end_stop_cycles: int = 0
     rejected: Counter = field(default_factory=Counter)
@@ -45,6 +46,7 @@ class LinkStatistics:
             "late": self.late,
             "duplicate": self.duplicate,
             "retransmissions": self.retransmissions,
+            "superseded": self.superseded,
             "rejected": sum(self.rejected.values()),
             "rejected_by_reason": dict(self.rejected),
             "saturated_duties": self.saturated_duties,
