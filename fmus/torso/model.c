@@ -90,42 +90,55 @@ static void obstacle(const Model *m, Contact *c) {
     for (int j = 0; j < N_PADS; j++) c->depth[j] = 0.0;
 }
 
-/* Environments 1 and 2, with the rig's body at displacement r moving at r_dot. */
-static void pads(const Model *m, const double *rig, Contact *c) {
+/* Environments 1 and 2: what depends on the platform only (constant over a doStep). */
+typedef struct {
+    double n[N_PADS][3];       /* body surface normal at pad j (base frame) */
+    double rp[N_PADS][3];      /* R p_j */
+    double depth[N_PADS];      /* penetration with the rig's body at rest at r = 0 */
+    double rate[N_PADS];       /* penetration rate with the body at rest */
+    double k[N_PADS], c[N_PADS];   /* tissue stiffness and damping of pad j */
+} PadGeometry;
+
+static void pad_geometry(const Model *m, PadGeometry *g) {
     const int foam = m->i[VR_environment - VR_INTEGER_OFFSET] == 1;
     double R[3][3], R_ref[3][3];
     const double *x = &m->r[VR_x], *v = &m->r[VR_v], *ref = &R_(reference_pose);
     rotation_matrix(x[3], x[4], x[5], R);
     rotation_matrix(ref[3], ref[4], ref[5], R_ref);
-    for (int k = 0; k < 6; k++) c->wrench[k] = 0.0;
-    for (int k = 0; k < 3; k++) c->on_rig[k] = 0.0;
-    c->obstacle_depth = 0.0;
     for (int j = 0; j < N_PADS; j++) {
         double p[3] = {ROW(pad_position, j, 0), ROW(pad_position, j, 1), ROW(pad_position, j, 2)};
-        double np[3], n[3], rp[3], rp_ref[3], w_rp[3];
+        double np[3], rp_ref[3], w_rp[3], *n = g->n[j], *rp = g->rp[j];
         unit_normal(m, j, np);
         rotate(R_ref, np, n);
         rotate(R, p, rp);
         rotate(R_ref, p, rp_ref);
         cross(v + 3, rp, w_rp);
-        double depth = foam ? R_(foam_preload) : R_(tissue_preload), rate = 0.0;
+        g->depth[j] = foam ? R_(foam_preload) : R_(tissue_preload);
+        g->rate[j] = 0.0;
+        g->k[j] = g->c[j] = 0.0;
         for (int k = 0; k < 3; k++) {
-            depth += (x[k] + rp[k] - ref[k] - rp_ref[k] - rig[k]) * n[k];
-            rate += (v[k] + w_rp[k] - rig[3 + k]) * n[k];
+            g->depth[j] += (x[k] + rp[k] - ref[k] - rp_ref[k]) * n[k];
+            g->rate[j] += (v[k] + w_rp[k]) * n[k];
+            g->k[j] += n[k] * n[k] * (&R_(tissue_stiffness))[k];
+            g->c[j] += n[k] * n[k] * (&R_(tissue_damping))[k];
         }
-        double f = 0.0;
+    }
+}
+
+/* Pad forces with the rig's body at displacement r moving at r_dot (zero for environment 2). */
+static void pads(const Model *m, const PadGeometry *g, const double *rig, Contact *c) {
+    const int foam = m->i[VR_environment - VR_INTEGER_OFFSET] == 1;
+    for (int k = 0; k < 6; k++) c->wrench[k] = 0.0;
+    for (int k = 0; k < 3; k++) c->on_rig[k] = 0.0;
+    c->obstacle_depth = 0.0;
+    for (int j = 0; j < N_PADS; j++) {
+        const double *n = g->n[j];
+        double depth = g->depth[j] - dot(rig, n), rate = g->rate[j] - dot(rig + 3, n), f = 0.0;
         if (depth > 0.0) {
-            if (foam) {
-                double spring = R_(foam_stiffness) * pow(depth, R_(foam_exponent));
-                f = spring * (1.0 + R_(foam_damping) * rate);
-            } else {
-                double k_j = 0.0, c_j = 0.0;
-                for (int k = 0; k < 3; k++) {
-                    k_j += n[k] * n[k] * (&R_(tissue_stiffness))[k];
-                    c_j += n[k] * n[k] * (&R_(tissue_damping))[k];
-                }
-                f = k_j * depth + c_j * rate;
-            }
+            if (foam)
+                f = R_(foam_stiffness) * pow(depth, R_(foam_exponent)) * (1.0 + R_(foam_damping) * rate);
+            else
+                f = g->k[j] * depth + g->c[j] * rate;
             if (f < 0.0) f = 0.0;
         }
         c->force[j] = f;
@@ -135,7 +148,7 @@ static void pads(const Model *m, const double *rig, Contact *c) {
             push[k] = -f * n[k];
             c->on_rig[k] += f * n[k];
         }
-        cross(rp, push, moment);
+        cross(g->rp[j], push, moment);
         for (int k = 0; k < 3; k++) {
             c->wrench[k] += push[k];
             c->wrench[3 + k] += moment[k];
@@ -146,13 +159,18 @@ static void pads(const Model *m, const double *rig, Contact *c) {
 static void contact(const Model *m, const double *rig, Contact *c) {
     static const double no_rig[6] = {0, 0, 0, 0, 0, 0};
     int environment = m->i[VR_environment - VR_INTEGER_OFFSET];
-    if (environment == 0) obstacle(m, c);
-    else pads(m, environment == 1 ? rig : no_rig, c);
+    PadGeometry g;
+    if (environment == 0) {
+        obstacle(m, c);
+        return;
+    }
+    pad_geometry(m, &g);
+    pads(m, &g, environment == 1 ? rig : no_rig, c);
 }
 
-static void rig_derivative(const Model *m, const double *rig, double *d) {
+static void rig_derivative(const Model *m, const PadGeometry *g, const double *rig, double *d) {
     Contact c;
-    pads(m, rig, &c);
+    pads(m, g, rig, &c);
     for (int k = 0; k < 3; k++) {
         d[k] = rig[3 + k];
         d[3 + k] = (c.on_rig[k] - R_(rig_stiffness) * rig[k] - R_(rig_damping) * rig[3 + k])
@@ -186,15 +204,17 @@ int model_start(Model *m) {
         m->r[VR_x + k] = (&R_(reference_pose))[k];
         m->r[VR_v + k] = 0.0;
     }
+    PadGeometry g;
+    pad_geometry(m, &g);
     for (int iteration = 0; iteration < 50; iteration++) {
         double residual[6], J[9], step[3], shifted[6], r2[6];
-        rig_derivative(m, rig, residual);
+        rig_derivative(m, &g, rig, residual);
         double size = fabs(residual[3]) + fabs(residual[4]) + fabs(residual[5]);
         if (size < 1e-12) break;
         for (int col = 0; col < 3; col++) {
             for (int k = 0; k < 6; k++) shifted[k] = rig[k];
             shifted[col] += 1e-7;
-            rig_derivative(m, shifted, r2);
+            rig_derivative(m, &g, shifted, r2);
             for (int row = 0; row < 3; row++) J[row * 3 + col] = -(r2[3 + row] - residual[3 + row]) / 1e-7;
         }
         for (int k = 0; k < 3; k++) step[k] = residual[3 + k];
@@ -228,14 +248,16 @@ int model_step(Model *m, double h) {
         return model_fail(m, "a step of %g s needs %ld substeps of internal_step = %g s (limit %ld)",
                           h, n, R_(internal_step), LIMIT_STEPS);
     double dt = h / (double)n, *y = m->s.rig, k1[6], k2[6], k3[6], k4[6], tmp[6];
+    PadGeometry g;
+    pad_geometry(m, &g);              /* the inputs are held over the step */
     for (long step = 0; step < n; step++) {
-        rig_derivative(m, y, k1);
+        rig_derivative(m, &g, y, k1);
         for (int k = 0; k < 6; k++) tmp[k] = y[k] + 0.5 * dt * k1[k];
-        rig_derivative(m, tmp, k2);
+        rig_derivative(m, &g, tmp, k2);
         for (int k = 0; k < 6; k++) tmp[k] = y[k] + 0.5 * dt * k2[k];
-        rig_derivative(m, tmp, k3);
+        rig_derivative(m, &g, tmp, k3);
         for (int k = 0; k < 6; k++) tmp[k] = y[k] + dt * k3[k];
-        rig_derivative(m, tmp, k4);
+        rig_derivative(m, &g, tmp, k4);
         for (int k = 0; k < 6; k++) y[k] += dt / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k]);
     }
     if (!(isfinite(y[0]) && isfinite(y[1]) && isfinite(y[2])))

@@ -68,3 +68,12 @@ def test_spec_error_names_the_field(tmp_path):
         '[[variables]]\nname = "k"\ncausality = "parameter"\nstart = 1.0\ndescription = "gain"\n')
     with pytest.raises(SpinexoError, match=r"fmus/broken/fmu.toml: variables\[0\].unit"):
         load_spec(folder, resolve_default)
+
+
+def test_cli_builds_and_reports_unknown_names(fmus, capsys):
+    from spinexo.cli import main
+
+    assert main(["fmus", "build", "test_gain"]) == 0
+    assert capsys.readouterr().out.strip() == str(fmus["test_gain"])
+    assert main(["fmus", "build", "nope"]) == 2
+    assert "no FMU named 'nope'" in capsys.readouterr().err

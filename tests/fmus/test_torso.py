@@ -92,3 +92,17 @@ def test_test_rig_starts_at_rest_in_contact(fmus):
             slave.step(1e-3)
         assert np.all(first > 0)                                # in contact from t = 0
         np.testing.assert_allclose(slave.get(PADS), first, rtol=1e-9)   # already balanced
+
+
+def test_default_pads_are_the_fmus_and_lie_on_the_ring(fmus):
+    from fmpy import read_model_description
+
+    starts = {v.name: v.start for v in read_model_description(str(fmus["torso"])).modelVariables}
+    positions, normals = default_pads()
+    for j in range(6):
+        for k in range(3):
+            assert float(starts[f"pad_position[{j + 1},{k + 1}]"]) == positions[j, k]
+            assert float(starts[f"pad_normal[{j + 1},{k + 1}]"]) == normals[j, k]
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0)
+    np.testing.assert_allclose((positions[:, 0] / 0.065) ** 2 + (positions[:, 1] / 0.085) ** 2, 1.0)
+    assert np.all(np.einsum("ij,ij->i", positions, normals) < 0)      # normals point inward
