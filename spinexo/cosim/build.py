@@ -9,12 +9,14 @@ participant from ``spinexo.hil.make_link`` whose inputs and outputs are the grou
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
+import inspect
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from spinexo.cosim.diagram import ComponentSpec, Diagram
+from spinexo.cosim.diagram import KINDS, ComponentSpec, Diagram
 from spinexo.cosim.participant import Participant
 from spinexo.cosim.signals import PortRef, closest
 from spinexo.errors import SpinexoError
@@ -72,21 +74,27 @@ class _Component:
     """A diagram component whose ports are known (before its participant is made)."""
 
     def __init__(self, spec: ComponentSpec, diagram: Diagram):
-        self.spec = spec
         self.description = None
         self.instance: Participant | None = None
         self.system = None
         kind = spec.kind
+        seed = diagram.experiment.seed
         if kind == "fmu":
             from spinexo.cosim.fmu import FmuDescription, resolve_fmu_path
 
             path = resolve_fmu_path(spec.source, diagram.base_dir, spec.locate("fmu"))
             self.description = FmuDescription(path, spec.locate("fmu"))
             self.inputs, self.outputs = self.description.inputs, self.description.outputs
-        elif kind in ("controller", "system"):
+            if seed is not None and "seed" in self.description.parameters:
+                spec = _seeded(spec, seed)
+        elif seed is not None and kind in ("system", "python") and _takes_seed(
+                _import(spec.source, spec.locate(KINDS[kind]))):
+            spec = _seeded(spec, seed)
+        self.spec = spec
+        if kind in ("controller", "system"):
             self.system = _make_system(spec)
             self.inputs, self.outputs = list(self.system.input_labels), list(self.system.output_labels)
-        else:
+        elif kind == "python":
             self.instance = _make_block(spec)
             self.inputs, self.outputs = list(self.instance.inputs), list(self.instance.outputs)
 
@@ -95,7 +103,8 @@ class _Component:
         if self.description is not None:
             variable = self.description.variables.get(name)
             if variable is not None and variable.causality != direction:
-                return f"{name} is a {variable.causality} of {self.description.path.name}, not an {direction}"
+                article = "an" if variable.causality[0] in "aeiou" else "a"
+                return f"{name} is {article} {variable.causality} of {self.description.path.name}, not an {direction}"
         ports = self.inputs if direction == "input" else self.outputs
         other = self.outputs if direction == "input" else self.inputs
         if name in other:
@@ -117,6 +126,20 @@ class _Component:
         missing = [n for n in names if n not in ports]
         problems.extend(self.explain_missing(n, direction) for n in missing)
         return [] if missing else names
+
+
+def _takes_seed(factory) -> bool:
+    try:
+        return "seed" in inspect.signature(factory).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def _seeded(spec: ComponentSpec, seed: int) -> ComponentSpec:
+    """``experiment.seed`` for a component that takes a ``seed`` and does not set its own."""
+    if "seed" in spec.parameters:
+        return spec
+    return dataclasses.replace(spec, parameters={**spec.parameters, "seed": seed})
 
 
 def _import(dotted: str, where: str):
@@ -164,6 +187,7 @@ def build_system(diagram: Diagram, hardware: str | None = None, algorithm: str |
     """Make the participants and the wiring of ``diagram`` (see the module docstring)."""
     experiment = diagram.experiment
     components = {name: _Component(spec, diagram) for name, spec in diagram.components.items()}
+    components_all = dict(components)
 
     # 1. connections, expanded to scalars: (dst component, dst port) <- (src component, src port)
     links: dict[tuple[str, str], tuple[str, str]] = {}
@@ -271,7 +295,7 @@ def build_system(diagram: Diagram, hardware: str | None = None, algorithm: str |
         record_every=round(experiment.output_interval / step),
         algorithm=algorithm or experiment.algorithm,
         notes=notes,
-        component_specs=diagram.components,
+        component_specs={name: c.spec for name, c in components_all.items()},
     )
 
 

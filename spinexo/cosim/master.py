@@ -113,15 +113,16 @@ def simulate(system: System, progress=None, progress_every: int = 0) -> Outcome:
         n_rows = state.get("rows", n_rows)
         ticks_done = state.get("tick", ticks_done)
     finally:
+        state["loop_ended"] = clock.perf_counter()
         for participant in participants:
             try:
                 participant.terminate()
             except Exception:  # terminate must not hide the run's own outcome
                 pass
-    ended = clock.perf_counter()
+    ended = state["loop_ended"]
     loop = ended - state.get("loop_started", ended)
-    return Outcome(system.record_names, rows[:n_rows].copy(), status, reason, fault, ticks_done, ended - started,
-                   init_sweeps, loop)
+    return Outcome(system.record_names, rows[:n_rows].copy(), status, reason, fault, ticks_done,
+                   clock.perf_counter() - started, init_sweeps, loop)
 
 
 def _record_index(system: System, sources) -> np.ndarray:

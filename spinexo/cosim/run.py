@@ -68,7 +68,7 @@ def run_diagram(diagram: Diagram, options: RunOptions = RunOptions()) -> RunResu
         "hardware": options.hardware,
         "experiment": {"start": system.start, "stop": diagram.experiment.stop, "step": system.step,
                        "output_interval": diagram.experiment.output_interval},
-        "seeds": _seeds(diagram),
+        "seeds": _seeds(diagram, system.component_specs),
         "participants": {p.name: {**p.metadata(), "rate": rate, "inputs": p.inputs, "outputs": p.outputs}
                          for p, rate in zip(system.participants, system.rates)},
         "status": outcome.status,
@@ -97,9 +97,10 @@ def run_diagram(diagram: Diagram, options: RunOptions = RunOptions()) -> RunResu
     return result
 
 
-def _seeds(diagram: Diagram) -> dict:
+def _seeds(diagram: Diagram, specs: dict) -> dict:
+    """Every seed the run used: the experiment's and each component's (given or passed on)."""
     seeds = {"experiment": diagram.experiment.seed}
-    for name, spec in diagram.components.items():
+    for name, spec in specs.items():
         for key, value in spec.parameters.items():
             if "seed" in key.lower():
                 seeds[f"{name}.{key}"] = value

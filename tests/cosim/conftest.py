@@ -11,7 +11,8 @@ def run():
     """run(dict, **options) -> RunResult for a diagram given as a dict."""
 
     def _run(raw, overrides=(), **options):
-        return run_diagram(diagram_from_dict(raw, overrides=list(overrides)), RunOptions(**options))
+        return run_diagram(diagram_from_dict(raw, overrides=list(overrides)),
+                           RunOptions(overrides=tuple(overrides), **options))
 
     return _run
 

@@ -90,3 +90,23 @@ class FakeLink(Participant):
 
     def terminate(self):
         pass
+
+
+class Noise(StaticBlock):
+    """y = a sample of N(0, 1) per step from its own seeded generator (no inputs)."""
+
+    def __init__(self, name, seed=None):
+        self.seed = seed
+        self._rng = np.random.default_rng(seed)
+        super().__init__(name, [], ["y"])
+        self._y = np.array([self._rng.standard_normal()])
+
+    def compute(self, u, time):
+        return self._y
+
+    def do_step(self, time, step):
+        self._y = np.array([self._rng.standard_normal()])
+        super().do_step(time, step)
+
+    def feedthrough(self):
+        return {"y": set()}

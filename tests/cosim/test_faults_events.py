@@ -93,3 +93,19 @@ def test_override_of_an_output_reaches_every_consumer_but_not_the_record_of_the_
     np.testing.assert_array_equal(s["g1.y"], 2.0)
     np.testing.assert_array_equal(s["g3.y"], 1.0)
     assert s["osc.x"][0] == 0.1  # the oscillator's own output is recorded as it is
+
+
+def test_experiment_seed_reaches_components_that_take_one_and_is_recorded(run, tmp_path):
+    import json
+
+    raw = {
+        "experiment": {"stop": 0.01, "step": 1e-3, "seed": 42},
+        "components": {"a": {"kind": "python", "class": "tests.cosim.helpers.Noise"},
+                       "b": {"kind": "python", "class": "tests.cosim.helpers.Noise", "parameters": {"seed": 7}}},
+    }
+    r = run(raw, out_dir=tmp_path)
+    expected = np.random.default_rng(42).standard_normal(11)
+    np.testing.assert_array_equal(r.signals["a.y"], expected)
+    np.testing.assert_array_equal(r.signals["b.y"], np.random.default_rng(7).standard_normal(11))
+    seeds = json.loads(r.files["json"].read_text())["seeds"]
+    assert seeds == {"experiment": 42, "a.seed": 42, "b.seed": 7}
