@@ -29,11 +29,13 @@ from __future__ import annotations
 
 import control
 import numpy as np
+from numba import njit
 
 from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_block, memo_last, names
 from spinexo.blocks.idc import idc_wrench, read_gains
 from spinexo.blocks.model_terms import ModelTerms
-from spinexo.blocks.tracking import LAW_OUTPUTS, TRACKING_INPUTS, split, theta_estimate
+from spinexo.blocks.tracking import LAW_OUTPUTS, TRACKING_INPUTS, theta_estimate
+from spinexo.model import kernels
 from spinexo.errors import SpinexoError
 
 INPUTS = TRACKING_INPUTS + names("X_hat_ddot", 6)
@@ -53,6 +55,23 @@ def lyapunov_matrix(A: np.ndarray, Q: np.ndarray) -> np.ndarray:
     return control.lyap(A.T, Q)
 
 
+@njit(cache=True)
+def adapt(u, theta, M, measured, Gamma, BtP, dt, theta_min, base_joints, platform_joints,
+          cylinder_com, piston_com, gravity):
+    """theta^ of the next period: eq. (21) with Gamma as a gain, then the projection."""
+    if measured:
+        X, V, A = u[0:6], u[6:12], u[30:36]
+    else:
+        X, V, A = u[12:18], u[18:24], u[24:30]
+    Y = kernels.regressor(X, V, A, base_joints, platform_joints, cylinder_com, piston_com,
+                          gravity)
+    e = np.empty(12)
+    e[:6] = u[0:6] - u[12:18]
+    e[6:] = u[6:12] - u[18:24]
+    rate = -Gamma @ (Y.T @ np.linalg.solve(M, BtP @ e))   # Phi^T B^T P e with Phi = M^-1 Y
+    return np.maximum(theta + dt * rate, theta_min)
+
+
 def aidc(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "aidc", where: str = "aidc",
          **params):
     reader = ParamReader(params, where)
@@ -70,27 +89,25 @@ def aidc(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "aidc", where
     if np.any(theta0 < theta_min):
         raise SpinexoError(f"the initial estimate {theta0.tolist()} is below theta_min "
                            f"{theta_min.tolist()}", f"{where}.theta_min")
-    BtP = (B.T @ lyapunov_matrix(A, Q))
+    BtP = np.ascontiguousarray(B.T @ lyapunov_matrix(A, Q))
+
+    gains = (K_p, K_d) + model.kernel_arguments
+    measured = variant == "measured"
 
     @memo_last
     def law(t, x, u):
         theta = theta0 + x
-        X, V, e, e_dot, A_d = split(u)
-        F, M = idc_wrench(model, theta, X, V, e, e_dot, A_d, K_p, K_d)
-        return F, M, theta, np.concatenate((e, e_dot))
+        F, M = idc_wrench(u, theta, *gains)
+        return F, M, theta
 
     def output(t, x, u):
-        F, _, theta, _ = law(t, x, u)
+        F, _, theta = law(t, x, u)
         return np.concatenate((F, theta))
 
     def update(t, x, u):
-        _, M, theta, e = law(t, x, u)
-        if variant == "measured":
-            Y = model.regressor(u[0:6], u[6:12], u[30:36])
-        else:
-            Y = model.regressor(u[12:18], u[18:24], u[24:30])
-        rate = -Gamma @ (Y.T @ np.linalg.solve(M, BtP @ e))   # Phi^T B^T P e, eq. (21)
-        return np.maximum(theta + dt * rate, theta_min) - theta0
+        _, M, theta = law(t, x, u)
+        return adapt(u, theta, M, measured, Gamma, BtP, dt, theta_min, *model.kernel_arguments) \
+            - theta0
 
     return make_block(name, inputs=INPUTS, outputs=LAW_OUTPUTS, states=STATES,
                       output_fn=output, update_fn=update, dt=dt)

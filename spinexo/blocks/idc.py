@@ -11,15 +11,22 @@ values or a 6 x 6 matrix; defaults 1 and 1, the paper's AIDC simulation), ``thet
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_block
 from spinexo.blocks.model_terms import ModelTerms
-from spinexo.blocks.tracking import LAW_OUTPUTS, TRACKING_INPUTS, split, theta_estimate
+from spinexo.blocks.tracking import LAW_OUTPUTS, TRACKING_INPUTS, theta_estimate
+from spinexo.model import kernels
 
 
-def idc_wrench(model: ModelTerms, theta, X, V, e, e_dot, A_d, K_p, K_d):
-    """Paper eq. (12); also returns M^ (AIDC needs it for Phi = M^-1 Y)."""
-    M, C, G = model.dynamics(X, V, theta)
+@njit(cache=True)
+def idc_wrench(u, theta, K_p, K_d, base_joints, platform_joints, cylinder_com, piston_com,
+               gravity):
+    """Paper eq. (12) from the tracking inputs u; also returns M^ (AIDC's Phi = M^-1 Y)."""
+    X, V = u[0:6], u[6:12]
+    e, e_dot, A_d = X - u[12:18], V - u[18:24], u[24:30]
+    M, C, G = kernels.dynamics(X, V, theta, base_joints, platform_joints, cylinder_com,
+                               piston_com, gravity)
     return M @ (A_d - K_d @ e_dot - K_p @ e) + C @ V + G, M
 
 
@@ -34,10 +41,10 @@ def idc(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "idc", where: 
     theta = theta_estimate(reader, model)
     reader.finish()
 
+    settings = (theta, K_p, K_d) + model.kernel_arguments
+
     def output(t, x, u):
-        X, V, e, e_dot, A_d = split(u)
-        F, _ = idc_wrench(model, theta, X, V, e, e_dot, A_d, K_p, K_d)
-        return np.concatenate((F, theta))
+        return np.concatenate((idc_wrench(u, *settings)[0], theta))
 
     return make_block(name, inputs=TRACKING_INPUTS, outputs=LAW_OUTPUTS, states=[],
                       output_fn=output, dt=dt)

@@ -16,12 +16,26 @@ Inputs: the tracking inputs (``spinexo.blocks.tracking``) and ``F_m[1..6]``; out
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_block, names
 from spinexo.blocks.model_terms import ModelTerms
-from spinexo.blocks.tracking import LAW_OUTPUTS, TRACKING_INPUTS, split, theta_estimate
+from spinexo.blocks.tracking import LAW_OUTPUTS, TRACKING_INPUTS, theta_estimate
+from spinexo.model import kernels
 
 INPUTS = TRACKING_INPUTS + names("F_m", 6)
+
+
+@njit(cache=True)
+def impedance_wrench(u, theta, M_d, M_d_inv, C_d, K_d, base_joints, platform_joints,
+                     cylinder_com, piston_com, gravity):
+    """Paper eq. (10) from the block's inputs u."""
+    X, V = u[0:6], u[6:12]
+    e, e_dot, A_d, F_m = X - u[12:18], V - u[18:24], u[24:30], u[30:36]
+    M, C, G = kernels.dynamics(X, V, theta, base_joints, platform_joints, cylinder_com,
+                               piston_com, gravity)
+    weight = M @ M_d_inv
+    return (weight @ F_m - F_m) + C @ V + G + weight @ (M_d @ A_d - C_d @ e_dot - K_d @ e)
 
 
 def impedance(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "impedance",
@@ -32,16 +46,10 @@ def impedance(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "impedan
     K_d = reader.matrix("K_d", 5000.0, 6)
     theta = theta_estimate(reader, model)
     reader.finish()
-    M_d_inv = np.linalg.inv(M_d)
-    eye = np.eye(6)
+    settings = (theta, M_d, np.linalg.inv(M_d), C_d, K_d) + model.kernel_arguments
 
     def output(t, x, u):
-        X, V, e, e_dot, A_d = split(u)
-        F_m = u[30:36]
-        M, C, G = model.dynamics(X, V, theta)
-        weight = M @ M_d_inv
-        F = (weight - eye) @ F_m + C @ V + G + weight @ (M_d @ A_d - C_d @ e_dot - K_d @ e)
-        return np.concatenate((F, theta))
+        return np.concatenate((impedance_wrench(u, *settings), theta))
 
     return make_block(name, inputs=INPUTS, outputs=LAW_OUTPUTS, states=[], output_fn=output,
                       dt=dt)

@@ -25,10 +25,12 @@ from __future__ import annotations
 
 import control
 import numpy as np
+from numba import njit
 
 from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_block
 from spinexo.blocks.model_terms import ModelTerms
-from spinexo.blocks.tracking import LAW_OUTPUTS, TRACKING_INPUTS, split, theta_estimate
+from spinexo.blocks.tracking import LAW_OUTPUTS, TRACKING_INPUTS, theta_estimate
+from spinexo.model import kernels
 
 PAPER_K_P = 7244.69
 PAPER_K_D = 1106.22
@@ -45,6 +47,22 @@ def design_model(model: ModelTerms, theta, design: str) -> tuple[np.ndarray, np.
     else:
         lower = np.eye(6)
     return A, np.vstack((np.zeros((6, 6)), lower))
+
+
+@njit(cache=True)
+def lqr_wrench(u, theta, K, feedback_linearised, base_joints, platform_joints, cylinder_com,
+               piston_com, gravity):
+    """The law of the module docstring from the tracking inputs u."""
+    X, V, A_d = u[0:6], u[6:12], u[24:30]
+    error = np.empty(12)
+    error[:6] = X - u[12:18]
+    error[6:] = V - u[18:24]
+    M, C, G = kernels.dynamics(X, V, theta, base_joints, platform_joints, cylinder_com,
+                               piston_com, gravity)
+    feedback = K @ error
+    if feedback_linearised:
+        return M @ (A_d - feedback) + C @ V + G
+    return M @ A_d + G - feedback
 
 
 def lqr(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "lqr", where: str = "lqr",
@@ -65,17 +83,11 @@ def lqr(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "lqr", where: 
         K_d = reader.matrix("K_d", PAPER_K_D, 6)
         K = np.hstack((K_p, K_d))
     reader.finish()
-    feedback_linearised = design == "double_integrator"
+    settings = (theta, np.ascontiguousarray(K), design == "double_integrator") + \
+        model.kernel_arguments
 
     def output(t, x, u):
-        X, V, e, e_dot, A_d = split(u)
-        M, C, G = model.dynamics(X, V, theta)
-        feedback = K @ np.concatenate((e, e_dot))
-        if feedback_linearised:
-            F = M @ (A_d - feedback) + C @ V + G
-        else:
-            F = M @ A_d + G - feedback
-        return np.concatenate((F, theta))
+        return np.concatenate((lqr_wrench(u, *settings), theta))
 
     block = make_block(name, inputs=TRACKING_INPUTS, outputs=LAW_OUTPUTS, states=[],
                        output_fn=output, dt=dt)

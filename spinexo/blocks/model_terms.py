@@ -24,6 +24,9 @@ class ModelTerms:
         self.gravity = np.ascontiguousarray(p.gravity, dtype=float)
         self.max_force = np.asarray(p.max_force, dtype=float).copy()
         self.home_pose = sgp.home_pose
+        # The geometry arguments of kernels.dynamics / regressor, for compiled callers.
+        self.kernel_arguments = (self.base_joints, self.platform_joints, self.cylinder_com,
+                                 self.piston_com, self.gravity)
         self.theta = sgp.theta
 
     def dynamics(self, pose, twist, theta):

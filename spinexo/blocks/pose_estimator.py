@@ -26,9 +26,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_block, memo_last, names
 from spinexo.blocks.model_terms import ModelTerms
+from spinexo.model import kernels
 
 INPUTS = names("q_meas", 6)
 OUTPUTS = names("X_hat", 6) + names("X_hat_dot", 6) + names("X_hat_ddot", 6) + \
@@ -39,6 +41,45 @@ STATES = ["initialised"] + names("pose_offset", 6) + names("twist", 6) + names("
 def low_pass_coefficient(cutoff_hz: float, dt: float) -> float:
     """a of y_k = a y_(k-1) + (1 - a) x_k; 0 (no filtering) for an infinite cutoff."""
     return math.exp(-2.0 * math.pi * cutoff_hz * dt)
+
+
+@njit(cache=True)
+def estimate(x, q, initial, a_v, a_a, dt, tol, max_iter, base_joints, platform_joints):
+    """One period: (outputs (20,), next state (19,)); see the module docstring."""
+    previous = initial + x[1:7]
+    pose = previous.copy()
+    iterations = 0
+    ok = True
+    for i in range(6):
+        if not np.isfinite(q[i]):
+            ok = False
+    if ok:
+        candidate, iterations, residual = kernels.forward_kinematics(
+            q, previous, base_joints, platform_joints, tol, max_iter)
+        ok = iterations <= max_iter and np.isfinite(residual) and np.all(np.isfinite(candidate))
+        if ok:
+            pose = candidate
+    twist = x[7:13].copy()
+    rate = x[13:19].copy()
+    if ok and x[0] < 0.5:
+        twist[:] = 0.0
+        rate[:] = 0.0
+    elif ok:
+        raw = np.empty(6)
+        raw[:3] = (pose[:3] - previous[:3]) / dt
+        mid = 0.5 * (pose + previous)
+        raw[3:] = kernels.euler_rate_matrix(mid[3], mid[4], mid[5]) @ \
+            ((pose[3:] - previous[3:]) / dt)
+        twist = a_v * x[7:13] + (1.0 - a_v) * raw
+        rate = a_a * x[13:19] + (1.0 - a_a) * (twist - x[7:13]) / dt
+    out = np.empty(20)
+    out[:6], out[6:12], out[12:18] = pose, twist, rate
+    out[18] = 1.0 if ok else 0.0
+    out[19] = iterations
+    state = np.empty(19)
+    state[0] = 1.0 if (ok or x[0] >= 0.5) else 0.0
+    state[1:7], state[7:13], state[13:19] = pose - initial, twist, rate
+    return out, state
 
 
 def pose_estimator(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "pose_estimator",
@@ -52,34 +93,12 @@ def pose_estimator(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "po
     tol = reader.number("fk_tolerance", 1e-12, minimum=0.0)
     max_iter = int(reader.number("fk_max_iter", 20, minimum=1))
     reader.finish()
+    geometry = (model.base_joints, model.platform_joints)
 
-    def estimate(t, x, u):
-        previous = initial + x[1:7]
-        twist_prev, rate_prev = x[7:13], x[13:19]
-        pose, iterations, ok = previous, 0, False
-        if np.all(np.isfinite(u)):
-            candidate, iterations, residual = model.forward_kinematics(u, previous, tol, max_iter)
-            ok = iterations <= max_iter and math.isfinite(residual) and \
-                bool(np.all(np.isfinite(candidate)))
-            if ok:
-                pose = candidate
-        if not ok:
-            twist, rate = twist_prev, rate_prev
-        elif x[0] < 0.5:
-            twist, rate = np.zeros(6), np.zeros(6)
-        else:
-            raw = np.empty(6)
-            raw[:3] = (pose[:3] - previous[:3]) / dt
-            raw[3:] = model.euler_rate_matrix(0.5 * (pose + previous)) @ \
-                ((pose[3:] - previous[3:]) / dt)
-            twist = a_v * twist_prev + (1.0 - a_v) * raw
-            rate = a_a * rate_prev + (1.0 - a_a) * (twist - twist_prev) / dt
-        output = np.concatenate((pose, twist, rate, (1.0 if ok else 0.0, float(iterations))))
-        state = np.concatenate(((1.0 if (ok or x[0] >= 0.5) else 0.0,), pose - initial,
-                                twist, rate))
-        return output, state
+    @memo_last
+    def step(t, x, u):
+        return estimate(x, u, initial, a_v, a_a, dt, tol, max_iter, *geometry)
 
-    estimate = memo_last(estimate)
     return make_block(name, inputs=INPUTS, outputs=OUTPUTS, states=STATES,
-                      output_fn=lambda t, x, u: estimate(t, x, u)[0],
-                      update_fn=lambda t, x, u: estimate(t, x, u)[1], dt=dt)
+                      output_fn=lambda t, x, u: step(t, x, u)[0],
+                      update_fn=lambda t, x, u: step(t, x, u)[1], dt=dt)

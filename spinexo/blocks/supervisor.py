@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from spinexo.blocks.core import DEFAULT_DT, DEG, MM, ParamReader, make_block, memo_last, names
 from spinexo.blocks.model_terms import ModelTerms
@@ -38,8 +39,9 @@ INPUTS = names("duty_cmd", 6) + names("q_meas", 6) + names("f_meas", 6) + names(
 OUTPUTS = names("duty", 6) + ["supervisor_tripped", "supervisor_reason"]
 STATES = ["tripped", "reason"] + names("last_duty", 6) + names("last_q", 6) + \
     names("frozen_count", 6)
-REASONS = {"pad_force": 1, "workspace": 2, "velocity": 4, "frozen_sensor": 8, "fk_failure": 16,
-           "non_finite": 32}
+PAD_FORCE, WORKSPACE, VELOCITY, FROZEN_SENSOR, FK_FAILURE, NON_FINITE = 1, 2, 4, 8, 16, 32
+REASONS = {"pad_force": PAD_FORCE, "workspace": WORKSPACE, "velocity": VELOCITY,
+           "frozen_sensor": FROZEN_SENSOR, "fk_failure": FK_FAILURE, "non_finite": NON_FINITE}
 TABLE_I_LOWER = np.array([-25 * MM, -25 * MM, -np.inf, -np.inf, -np.inf, -6 * DEG])
 TABLE_I_UPPER = -TABLE_I_LOWER
 
@@ -48,6 +50,51 @@ def describe(reason: float) -> list[str]:
     """The names of the checks set in a ``supervisor_reason`` bit mask."""
     code = int(reason)
     return [name for name, bit in REASONS.items() if code & bit]
+
+
+@njit(cache=True)
+def supervise(x, u, force_limit, lower, upper, v_limit, w_limit, frozen_samples,
+              frozen_min_duty, ramp_step):
+    """One period: (outputs (8,), next state (20,)); see the module docstring."""
+    reason = 0
+    for i in range(u.shape[0]):
+        if not np.isfinite(u[i]):
+            reason |= NON_FINITE
+            break
+    for i in range(6):
+        if u[12 + i] > force_limit:
+            reason |= PAD_FORCE
+        if u[18 + i] < lower[i] or u[18 + i] > upper[i]:
+            reason |= WORKSPACE
+    v2 = u[24] ** 2 + u[25] ** 2 + u[26] ** 2
+    w2 = u[27] ** 2 + u[28] ** 2 + u[29] ** 2
+    if v2 > v_limit ** 2 or w2 > w_limit ** 2:
+        reason |= VELOCITY
+    if not u[30] >= 0.5:
+        reason |= FK_FAILURE
+    counts = np.zeros(6)
+    for i in range(6):
+        if u[6 + i] == x[8 + i] and abs(x[2 + i]) >= frozen_min_duty:
+            counts[i] = x[14 + i] + 1.0
+            if frozen_samples > 0 and counts[i] >= frozen_samples:
+                reason |= FROZEN_SENSOR
+    was_tripped = x[0] >= 0.5
+    tripped = was_tripped or reason != 0
+    out = np.empty(8)
+    state = np.empty(20)
+    for i in range(6):
+        if tripped:
+            last = x[2 + i]
+            out[i] = np.sign(last) * max(abs(last) - ramp_step, 0.0)
+        else:
+            out[i] = u[i]
+        state[2 + i] = out[i]
+        state[8 + i] = u[6 + i] if np.isfinite(u[6 + i]) else 0.0
+        state[14 + i] = counts[i]
+    out[6] = 1.0 if tripped else 0.0
+    out[7] = x[1] if was_tripped else float(reason)
+    state[0], state[1] = out[6], out[7]
+    return out, state
 
 
 def supervisor(model: ModelTerms | None = None, *, dt: float = DEFAULT_DT,
@@ -65,42 +112,12 @@ def supervisor(model: ModelTerms | None = None, *, dt: float = DEFAULT_DT,
     ramp_time = reader.number("ramp_time", 0.1, minimum=0.0)
     reader.finish()
     ramp_step = dt / ramp_time if ramp_time > 0 else math.inf
-
-    def violations(x, u):
-        duty_cmd, q, f, X, V, fk_ok = u[0:6], u[6:12], u[12:18], u[18:24], u[24:30], u[30]
-        reason = 0
-        if not np.all(np.isfinite(u)):
-            reason |= REASONS["non_finite"]
-        if np.any(f > force_limit):
-            reason |= REASONS["pad_force"]
-        if np.any(X < lower) or np.any(X > upper):
-            reason |= REASONS["workspace"]
-        if np.linalg.norm(V[:3]) > v_limit or np.linalg.norm(V[3:]) > w_limit:
-            reason |= REASONS["velocity"]
-        if fk_ok < 0.5:
-            reason |= REASONS["fk_failure"]
-        still = (q == x[8:14]) & (np.abs(x[2:8]) >= frozen_min_duty)
-        counts = np.where(still, x[14:20] + 1.0, 0.0)
-        if frozen_samples > 0 and np.any(counts >= frozen_samples):
-            reason |= REASONS["frozen_sensor"]
-        return reason, counts
+    settings = (force_limit, lower, upper, v_limit, w_limit, frozen_samples, frozen_min_duty,
+                ramp_step)
 
     @memo_last
     def step(t, x, u):
-        reason, counts = violations(x, u)
-        tripped = x[0] >= 0.5 or reason != 0
-        if tripped:
-            last = x[2:8]
-            duty = np.sign(last) * np.maximum(np.abs(last) - ramp_step, 0.0)
-            latched_reason = x[1] if x[0] >= 0.5 else float(reason)
-        else:
-            duty = u[0:6].copy()
-            latched_reason = 0.0
-        flag = 1.0 if tripped else 0.0
-        output = np.concatenate((duty, (flag, latched_reason)))
-        q = np.where(np.isfinite(u[6:12]), u[6:12], 0.0)
-        state = np.concatenate(((flag, latched_reason), duty, q, counts))
-        return output, state
+        return supervise(x, u, *settings)
 
     return make_block(name, inputs=INPUTS, outputs=OUTPUTS, states=STATES,
                       output_fn=lambda t, x, u: step(t, x, u)[0],

@@ -23,12 +23,6 @@ TRACKING_INPUTS = names("X_hat", 6) + names("X_hat_dot", 6) + names("X_d", 6) + 
 LAW_OUTPUTS = names("F", 6) + names("theta_hat", 7)
 
 
-def split(u):
-    """(X, X_dot, e, e_dot, X_d_ddot) from the first 30 inputs."""
-    X, V = u[0:6], u[6:12]
-    return X, V, X - u[12:18], V - u[18:24], u[24:30]
-
-
 def theta_estimate(reader: ParamReader, model: ModelTerms) -> np.ndarray:
     """The model parameters a law uses: ``theta_hat`` (7 values, SI) or ``theta_scale``
     (one factor or 7, times the model's theta; e.g. 0.6 for the paper's 40 % perturbation)."""

@@ -24,6 +24,7 @@ import bisect
 import math
 
 import numpy as np
+from numba import njit
 
 from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_block, names
 from spinexo.blocks.model_terms import ModelTerms
@@ -45,11 +46,12 @@ def min_jerk(tau: float) -> tuple[float, float, float]:
             60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2))
 
 
-def euler_rate_matrix_dot(angles, rates) -> np.ndarray:
+@njit(cache=True)
+def euler_rate_matrix_dot(angles, rates):
     """d/dt E(alpha, beta, gamma) for R = Rz Ry Rx (E from spinexo.model.kernels)."""
-    _, beta, gamma = angles
-    _, beta_dot, gamma_dot = rates
-    cb, sb, cg, sg = math.cos(beta), math.sin(beta), math.cos(gamma), math.sin(gamma)
+    beta, gamma = angles[1], angles[2]
+    beta_dot, gamma_dot = rates[1], rates[2]
+    cb, sb, cg, sg = np.cos(beta), np.sin(beta), np.cos(gamma), np.sin(gamma)
     out = np.zeros((3, 3))
     out[0, 0] = -sg * cb * gamma_dot - cg * sb * beta_dot
     out[1, 0] = cg * cb * gamma_dot - sg * sb * beta_dot
@@ -59,7 +61,8 @@ def euler_rate_matrix_dot(angles, rates) -> np.ndarray:
     return out
 
 
-def pose_rates_to_twist(pose, pose_rate, pose_acc) -> np.ndarray:
+@njit(cache=True)
+def pose_rates_to_twist(pose, pose_rate, pose_acc):
     """[X, X_dot_euler, X_ddot_euler] -> [X, twist, twist rate] (18 values)."""
     angles = pose[3:]
     E = kernels.euler_rate_matrix(angles[0], angles[1], angles[2])

@@ -17,10 +17,12 @@ A non-finite reading counts as zero here (the supervisor trips on it).
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from spinexo.blocks.core import DEFAULT_DT, MM, ParamReader, make_block, names
 from spinexo.blocks.model_terms import ModelTerms
 from spinexo.errors import SpinexoError
+from spinexo.model import kernels
 
 INPUTS = names("f_meas", 6) + names("X_hat", 6)
 OUTPUTS = names("F_m", 6)
@@ -58,12 +60,21 @@ def wrench_estimator(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "
     if np.any(np.abs(lengths - 1.0) > 1e-6):
         raise SpinexoError(f"pad normals must be unit vectors, lengths {lengths.tolist()}",
                            reader.here("pad_normals"))
-    W = pad_wrench_matrix(positions, normals)
+    W = np.ascontiguousarray(pad_wrench_matrix(positions, normals))
 
-    def output(t, x, u):
-        forces = np.where(np.isfinite(u[:6]), u[:6], 0.0)
-        R = model.rotation(u[6:12])
-        local = W @ forces
-        return np.concatenate((R @ local[:3], R @ local[3:])) * mask
+    return make_block(name, inputs=INPUTS, outputs=OUTPUTS, states=[],
+                      output_fn=lambda t, x, u: measured_wrench(u, W, mask), dt=dt)
 
-    return make_block(name, inputs=INPUTS, outputs=OUTPUTS, states=[], output_fn=output, dt=dt)
+
+@njit(cache=True)
+def measured_wrench(u, W, mask):
+    """F_m from the inputs u = [f_meas, X_hat] (the formula of the module docstring)."""
+    forces = np.empty(6)
+    for j in range(6):
+        forces[j] = u[j] if np.isfinite(u[j]) else 0.0
+    R = kernels.rotation(u[9], u[10], u[11])
+    local = W @ forces
+    out = np.empty(6)
+    out[:3] = R @ local[:3]
+    out[3:] = R @ local[3:]
+    return out * mask
