@@ -47,8 +47,9 @@ UNITS: dict[str, tuple[dict[str, int], dict[str, float]]] = {
 }
 
 LOG_CATEGORIES = {
-    "logStatusError": "errors: bad parameters, non-finite inputs, failed steps",
-    "logStatusDiscard": "calls answered with fmi2Discard",
+    "logEvents": "information (only with logging on)",
+    "logStatusWarning": "warnings, e.g. status inquiries of a synchronous doStep",
+    "logStatusError": "errors: bad parameters, non-finite inputs, failed steps (always logged)",
 }
 
 
@@ -154,7 +155,7 @@ def _unit_element(parent: ET.Element, unit: str, spec: FmuSpec) -> None:
 
 def source_file_names(spec: FmuSpec, fmi_version: int) -> list[str]:
     """The C files compiled into the binary (flat in the FMU's sources/ folder)."""
-    return [f"fmi{fmi_version}_glue.c", *spec.common_sources, *spec.sources]
+    return [f"fmi{fmi_version}_glue.c", "glue_core.c", *spec.common_sources, *spec.sources]
 
 
 def _c_number(value: float | None, fallback: str) -> str:
