@@ -88,19 +88,28 @@ def draw_diagram(diagram: Diagram, out: str | Path) -> Path:
                 ax.plot([px], [py], marker="o", markersize=3, color="#333333")
                 ax.text(px + (0.08 if side == "in" else -0.08), py, port, fontsize=6,
                         ha="left" if side == "in" else "right", va="center")
+    top = max(b[1] + b[3] for b in boxes.values()) + 0.3
+    low = min(b[1] for b in boxes.values()) - 0.4
+    above = below = 0
     for src, src_port, dst, dst_port, count in wires:
         x0, y0 = anchor[(src, "out", src_port)]
         x1, y1 = anchor[(dst, "in", dst_port)]
-        if x1 > x0:
+        span = column[dst] - column[src]
+        if span == 1:  # neighbours: a step in the gap between the columns
             xs, ys = [x0, (x0 + x1) / 2, (x0 + x1) / 2, x1], [y0, y0, y1, y1]
-        else:  # a back edge: route below the boxes
-            low = min(b[1] for b in boxes.values()) - 0.4
-            xs, ys = [x0, x0 + 0.3, x0 + 0.3, x1 - 0.3, x1 - 0.3, x1], [y0, y0, low, low, y1, y1]
+        else:  # longer or backward: a lane of its own above (forward) or below (backward) the boxes
+            if span > 1:
+                lane, above = top + 0.25 * above, above + 1
+            else:
+                lane, below = low - 0.25 * below, below + 1
+            gap = gap_x / 2 - 0.2
+            xs = [x0, x0 + gap, x0 + gap, x1 - gap, x1 - gap, x1]
+            ys = [y0, y0, lane, lane, y1, y1]
         ax.plot(xs, ys, color="#1f4e79", linewidth=1.4 if count > 1 else 0.8)
         ax.annotate("", xy=(x1, y1), xytext=(xs[-2], ys[-2]),
                     arrowprops=dict(arrowstyle="->", color="#1f4e79", linewidth=0.8))
         if count > 1:
-            ax.text((xs[1] + xs[2]) / 2, (ys[1] + ys[2]) / 2, f"/{count}", fontsize=6, color="#1f4e79")
+            ax.text(xs[-2], (ys[-3] + ys[-2]) / 2, f"/{count}", fontsize=6, color="#1f4e79")
     ax.set_title(diagram.name, fontsize=10)
     ax.set_aspect("equal")
     ax.autoscale()
