@@ -6,6 +6,8 @@ compiler settings and FMPy's version. ``fmu_path(name)`` returns the cached ``.f
 recorded hash matches, and otherwise builds it with ``fmpy.build.build_platform_binary`` (CMake
 and the system C compiler) under a file lock, so parallel test processes build once. Each ``.fmu``
 is a source FMU too: ``sources/`` holds every file needed to rebuild it on another platform.
+The same model sources build as FMI 2.0 (``<name>.fmu``) or FMI 3.0 (``<name>-fmi3.fmu``); only
+the glue file and the generated descriptions differ.
 """
 
 from __future__ import annotations
@@ -26,10 +28,12 @@ from fmpy.build import build_platform_binary
 import spinexo
 from spinexo.errors import SpinexoError
 from spinexo.fmus.defaults import resolve_default
-from spinexo.fmus.description import c_header, guid_of, model_description_fmi2, source_file_names
+from spinexo.fmus.description import (build_description_fmi3, c_header, guid_of,
+                                      model_description, source_file_names)
 from spinexo.fmus.spec import FmuSpec, load_spec
 
 COMMON = "common"
+FMI_VERSIONS = (2, 3)
 C_FLAGS = "-O2 -DNDEBUG -fvisibility=hidden"
 CMAKE_OPTIONS = {
     "CMAKE_C_FLAGS_RELEASE:STRING": C_FLAGS,
@@ -68,13 +72,15 @@ def load(name: str) -> FmuSpec:
     return load_spec(folder, resolve_default)
 
 
-def fmu_files(spec: FmuSpec) -> dict[str, bytes]:
+def fmu_files(spec: FmuSpec, fmi_version: int = 2) -> dict[str, bytes]:
     """Every file of the FMU except the binary, by its path inside the archive."""
-    description = model_description_fmi2(spec)
+    description = model_description(spec, fmi_version)
     files = {"modelDescription.xml": description,
              "sources/model_variables.h": c_header(spec, guid_of(description))}
+    if fmi_version == 3:
+        files["sources/buildDescription.xml"] = build_description_fmi3(spec)
     common = sources_dir() / COMMON
-    for source in source_file_names(spec, fmi_version=2):
+    for source in source_file_names(spec, fmi_version):
         folder = spec.folder if source in spec.sources else common
         files[f"sources/{source}"] = (folder / source).read_bytes()
     for header in sorted(common.glob("*.h")) + sorted(spec.folder.glob("*.h")):
@@ -90,12 +96,15 @@ def content_hash(files: dict[str, bytes]) -> str:
     return digest.hexdigest()
 
 
-def fmu_path(name: str) -> Path:
-    """The path of the built ``<name>.fmu``; builds it first if it is missing or stale."""
+def fmu_path(name: str, fmi_version: int = 2) -> Path:
+    """The path of the built ``<name>.fmu`` (FMI 2.0) or ``<name>-fmi3.fmu`` (FMI 3.0); builds
+    it first if it is missing or stale."""
+    if fmi_version not in FMI_VERSIONS:
+        raise SpinexoError(f"FMI version {fmi_version!r} is not built (choose 2 or 3)", "spinexo.fmus")
     spec = load(name)
-    files = fmu_files(spec)
+    files = fmu_files(spec, fmi_version)
     digest = content_hash(files)
-    target = build_dir() / f"{name}.fmu"
+    target = build_dir() / (f"{name}.fmu" if fmi_version == 2 else f"{name}-fmi3.fmu")
     stamp = target.with_suffix(".fmu.sha256")
     if _is_current(target, stamp, digest):
         return target
@@ -107,9 +116,9 @@ def fmu_path(name: str) -> Path:
     return target
 
 
-def build_all() -> list[Path]:
-    """Build every FMU (those already current are not rebuilt); returns their paths."""
-    return [fmu_path(name) for name in available()]
+def build_all(fmi_version: int = 2) -> list[Path]:
+    """Build every FMU for one FMI version (those already current are not rebuilt)."""
+    return [fmu_path(name, fmi_version) for name in available()]
 
 
 def _is_current(target: Path, stamp: Path, digest: str) -> bool:

@@ -1,4 +1,5 @@
-"""``spinexo fmus build [NAME ...]``: build the FMUs (only those whose sources changed)."""
+"""``spinexo fmus build [NAME ...] [--fmi 2|3|all]``: build the FMUs (only those whose sources
+changed); ``spinexo fmus list``."""
 
 from spinexo.fmus.build import available, fmu_path
 
@@ -10,14 +11,18 @@ def register(subparsers) -> None:
                                "of their sources)")
     build.add_argument("names", nargs="*", metavar="NAME",
                        help="FMUs to build (default: all of fmus/)")
+    build.add_argument("--fmi", choices=["2", "3", "all"], default="2",
+                       help="FMI version to build (default 2; 3 gives <name>-fmi3.fmu)")
     build.set_defaults(handler=_build)
     listing = actions.add_parser("list", help="list the FMUs and where they are built")
     listing.set_defaults(handler=_list)
 
 
 def _build(args) -> int:
+    versions = (2, 3) if args.fmi == "all" else (int(args.fmi),)
     for name in args.names or available():
-        print(fmu_path(name))
+        for version in versions:
+            print(fmu_path(name, version))
     return 0
 
 

@@ -61,41 +61,54 @@ def _xml_number(variable: Variable, value: float) -> str:
     return repr(float(value))
 
 
-def model_description_fmi2(spec: FmuSpec) -> bytes:
-    """modelDescription.xml for FMI 2.0 co-simulation (sources listed for a source FMU)."""
-    root = _fmi2_tree(spec, guid="")
-    guid = _guid(ET.tostring(root))
-    root.set("guid", guid)
-    ET.indent(root)
-    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root) + b"\n"
+def model_description(spec: FmuSpec, fmi_version: int) -> bytes:
+    """modelDescription.xml for FMI 2.0 or 3.0 co-simulation; its GUID / instantiation token is
+    a hash of the rest of it."""
+    tree = {2: _fmi2_tree, 3: _fmi3_tree}[fmi_version]
+    token = "guid" if fmi_version == 2 else "instantiationToken"
+    root = tree(spec)
+    root.set(token, _guid(ET.tostring(root)))
+    return _document(root)
+
+
+def build_description_fmi3(spec: FmuSpec) -> bytes:
+    """sources/buildDescription.xml, which lists an FMI 3.0 source FMU's C files."""
+    root = ET.Element("fmiBuildDescription", {"fmiVersion": "3.0"})
+    configuration = ET.SubElement(root, "BuildConfiguration", {"modelIdentifier": spec.name})
+    files = ET.SubElement(configuration, "SourceFileSet", {"language": "C99"})
+    for source in source_file_names(spec, fmi_version=3):
+        ET.SubElement(files, "SourceFile", {"name": source})
+    return _document(root)
 
 
 def guid_of(description: bytes) -> str:
-    return ET.fromstring(description).get("guid")
+    root = ET.fromstring(description)
+    return root.get("guid") or root.get("instantiationToken")
+
+
+def _document(root: ET.Element) -> bytes:
+    ET.indent(root)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root) + b"\n"
 
 
 def _guid(content: bytes) -> str:
     return "{" + str(uuid.UUID(hashlib.sha256(content).hexdigest()[:32])) + "}"
 
 
-def _fmi2_tree(spec: FmuSpec, guid: str) -> ET.Element:
+def _root(spec: FmuSpec, version: str, capabilities: dict[str, str]) -> tuple[ET.Element, ET.Element]:
     root = ET.Element("fmiModelDescription", {
-        "fmiVersion": "2.0", "modelName": spec.name, "guid": guid,
-        "description": spec.description, "generationTool": GENERATION_TOOL,
-        "variableNamingConvention": "structured", "numberOfEventIndicators": "0",
-    })
+        "fmiVersion": version, "modelName": spec.name, "description": spec.description,
+        "generationTool": GENERATION_TOOL, "variableNamingConvention": "structured"})
     cs = ET.SubElement(root, "CoSimulation", {
-        "modelIdentifier": spec.name,
-        "canHandleVariableCommunicationStepSize": "true",
-        "canGetAndSetFMUstate": "true",
-        "canSerializeFMUstate": "true",
-        "providesDirectionalDerivative": "false",
-    })
-    files = ET.SubElement(cs, "SourceFiles")
-    for source in source_file_names(spec, fmi_version=2):
-        ET.SubElement(files, "File", {"name": source})
+        "modelIdentifier": spec.name, "canHandleVariableCommunicationStepSize": "true",
+        **capabilities})
+    return root, cs
+
+
+def _common(root: ET.Element, spec: FmuSpec) -> None:
+    """UnitDefinitions, LogCategories, DefaultExperiment (the same in FMI 2.0 and 3.0)."""
     units = ET.SubElement(root, "UnitDefinitions")
-    for unit in sorted({v.unit for v in spec.variables if v.unit}):
+    for unit in sorted({v.unit for v in spec.variables if v.unit} | {"s"}):
         _unit_element(units, unit, spec)
     categories = ET.SubElement(root, "LogCategories")
     for name, text in LOG_CATEGORIES.items():
@@ -105,29 +118,44 @@ def _fmi2_tree(spec: FmuSpec, guid: str) -> ET.Element:
                 "tolerance": "tolerance"}
         ET.SubElement(root, "DefaultExperiment",
                       {keys[k]: repr(v) for k, v in spec.default_experiment.items()})
+
+
+def _attributes(variable: Variable) -> tuple[dict[str, str], dict[str, str]]:
+    """(the variable's own attributes, those of its type: unit, bounds, start)."""
+    own = {"name": variable.name, "valueReference": str(variable.value_reference),
+           "description": variable.description, "causality": variable.causality,
+           "variability": variable.variability}
+    if variable.causality == "parameter":
+        own["initial"] = "exact"
+    typed = {}
+    if variable.unit:
+        typed["unit"] = variable.unit
+        display = UNITS[variable.unit][1]
+        if display:
+            typed["displayUnit"] = next(iter(display))
+    if variable.minimum is not None:
+        typed["min"] = _xml_number(variable, variable.minimum)
+    if variable.maximum is not None:
+        typed["max"] = _xml_number(variable, variable.maximum)
+    if variable.start is not None:
+        typed["start"] = _xml_number(variable, variable.start)
+    return own, typed
+
+
+def _fmi2_tree(spec: FmuSpec) -> ET.Element:
+    root, cs = _root(spec, "2.0", {"canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
+                                   "providesDirectionalDerivative": "false"})
+    root.set("numberOfEventIndicators", "0")
+    files = ET.SubElement(cs, "SourceFiles")
+    for source in source_file_names(spec, fmi_version=2):
+        ET.SubElement(files, "File", {"name": source})
+    _common(root, spec)
     variables = ET.SubElement(root, "ModelVariables")
     index_of = {}
     for position, variable in enumerate(spec.variables, start=1):
         index_of[variable.name] = position
-        attributes = {"name": variable.name, "valueReference": str(variable.value_reference),
-                      "description": variable.description, "causality": variable.causality,
-                      "variability": variable.variability}
-        if variable.causality == "parameter":
-            attributes["initial"] = "exact"
-        element = ET.SubElement(variables, "ScalarVariable", attributes)
-        typed = {}
-        if variable.unit:
-            typed["unit"] = variable.unit
-            display = UNITS[variable.unit][1]
-            if display:
-                typed["displayUnit"] = next(iter(display))
-        if variable.minimum is not None:
-            typed["min"] = _xml_number(variable, variable.minimum)
-        if variable.maximum is not None:
-            typed["max"] = _xml_number(variable, variable.maximum)
-        if variable.start is not None:
-            typed["start"] = _xml_number(variable, variable.start)
-        ET.SubElement(element, variable.type, typed)
+        own, typed = _attributes(variable)
+        ET.SubElement(ET.SubElement(variables, "ScalarVariable", own), variable.type, typed)
     structure = ET.SubElement(root, "ModelStructure")
     outputs = [v for v in spec.variables if v.causality == "output"]
     if outputs:
@@ -139,6 +167,37 @@ def _fmi2_tree(spec: FmuSpec, guid: str) -> ET.Element:
         initial = ET.SubElement(structure, "InitialUnknowns")
         for variable in outputs:
             ET.SubElement(initial, "Unknown", {"index": str(index_of[variable.name])})
+    return root
+
+
+FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
+
+
+def time_reference(spec: FmuSpec) -> int:
+    """FMI 3.0's independent variable (time) takes the value reference after all others."""
+    return len(spec.variables)
+
+
+def _fmi3_tree(spec: FmuSpec) -> ET.Element:
+    root, _ = _root(spec, "3.0", {"canGetAndSetFMUState": "true", "canSerializeFMUState": "true",
+                                  "providesDirectionalDerivatives": "false"})
+    _common(root, spec)
+    variables = ET.SubElement(root, "ModelVariables")
+    reference = {v.name: v.value_reference for v in spec.variables}
+    ET.SubElement(variables, "Float64", {
+        "name": "time", "valueReference": str(time_reference(spec)), "causality": "independent",
+        "variability": "continuous", "description": "Simulation time", "unit": "s"})
+    for variable in spec.variables:
+        own, typed = _attributes(variable)
+        ET.SubElement(variables, FMI3_TYPES[variable.type], {**own, **typed})
+    structure = ET.SubElement(root, "ModelStructure")
+    outputs = [v for v in spec.variables if v.causality == "output"]
+    for variable in outputs:
+        ET.SubElement(structure, "Output", {
+            "valueReference": str(variable.value_reference),
+            "dependencies": " ".join(str(reference[d]) for d in variable.depends_on)})
+    for variable in outputs:
+        ET.SubElement(structure, "InitialUnknown", {"valueReference": str(variable.value_reference)})
     return root
 
 
@@ -179,6 +238,7 @@ def c_header(spec: FmuSpec, guid: str) -> bytes:
         f"#define N_BOOLEAN {len(booleans)}",
         f"#define VR_INTEGER_OFFSET {len(reals)}",
         f"#define VR_BOOLEAN_OFFSET {len(reals) + len(integers)}",
+        f"#define VR_TIME {time_reference(spec)}   /* FMI 3.0's independent variable */",
         "",
     ]
     for declaration in spec.declarations:
