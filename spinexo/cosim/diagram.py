@@ -134,7 +134,8 @@ def apply_overrides(raw: dict, overrides: list[str]) -> set[str]:
     """Apply ``--set`` strings to the raw dict in place; return the dotted paths they set.
 
     ``plant.fmu=X`` sets a component field, ``plant.k=3`` a parameter (also spelt
-    ``plant.parameters.k=3``), ``experiment.stop=2`` an experiment field. Values are read as
+    ``plant.parameters.k=3``), ``experiment.stop=2`` an experiment field, ``hardware.mode=lockstep``
+    an option of the hardware link (``hardware.group=...`` the group it replaces). Values are read as
     TOML values when they parse (numbers, booleans, arrays, quoted strings), else as strings.
     """
     done = set()
@@ -153,6 +154,14 @@ def apply_overrides(raw: dict, overrides: list[str]) -> set[str]:
         if head == "experiment":
             raw.setdefault("experiment", {})[rest] = value
             done.add(f"experiment.{rest}")
+            continue
+        if head == "hardware":  # hardware.group, or a link option such as hardware.mode
+            hardware = raw.setdefault("hardware", {})
+            if rest == "group":
+                hardware["group"] = value
+            else:
+                hardware.setdefault("options", {})[rest] = value
+            done.add(f"hardware.{rest}")
             continue
         components = raw.get("components", {})
         if head not in components:
