@@ -8,7 +8,8 @@
  * environments 1 and 2: the body touches each pad j; its surface is the plane through the pad at
  *   the reference pose, moved in by the preload, normal n_j (base frame, at the reference pose).
  *   Penetration d_j = preload + (P_j - P_j_ref - r) . n_j with P_j = x + R p_j and r the body's
- *   displacement; the pad force f_j >= 0 acts on the platform as -f_j n_j at P_j.
+ *   displacement; the pad force f_j >= 0 acts along the pad's own normal, on the platform as
+ *   -f_j R n_j at P_j (so the wrench is exactly what ideal pad sensors report).
  *   1: wooden rig, a rigid body (mass, springs and dampers to ground per axis, state r, r_dot)
  *      with Hunt-Crossley foam f_j = k d^n (1 + lambda d_dot), starting at its equilibrium;
  *   2: torso segment fixed to the base, tissue f_j = k_j d_j + c_j d_dot_j with
@@ -92,7 +93,8 @@ static void obstacle(const Model *m, Contact *c) {
 
 /* Environments 1 and 2: what depends on the platform only (constant over a doStep). */
 typedef struct {
-    double n[N_PADS][3];       /* body surface normal at pad j (base frame) */
+    double n[N_PADS][3];       /* body surface normal at pad j (base frame): penetration */
+    double push[N_PADS][3];    /* the pad's own normal R n_j: direction of the pad force */
     double rp[N_PADS][3];      /* R p_j */
     double depth[N_PADS];      /* penetration with the rig's body at rest at r = 0 */
     double rate[N_PADS];       /* penetration rate with the body at rest */
@@ -110,6 +112,7 @@ static void pad_geometry(const Model *m, PadGeometry *g) {
         double np[3], rp_ref[3], w_rp[3], *n = g->n[j], *rp = g->rp[j];
         unit_normal(m, j, np);
         rotate(R_ref, np, n);
+        rotate(R, np, g->push[j]);
         rotate(R, p, rp);
         rotate(R_ref, p, rp_ref);
         cross(v + 3, rp, w_rp);
@@ -145,8 +148,8 @@ static void pads(const Model *m, const PadGeometry *g, const double *rig, Contac
         c->depth[j] = depth;
         double push[3], moment[3];
         for (int k = 0; k < 3; k++) {
-            push[k] = -f * n[k];
-            c->on_rig[k] += f * n[k];
+            push[k] = -f * g->push[j][k];
+            c->on_rig[k] += f * g->push[j][k];
         }
         cross(g->rp[j], push, moment);
         for (int k = 0; k < 3; k++) {

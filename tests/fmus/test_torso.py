@@ -60,14 +60,16 @@ def test_obstacle_never_pulls(fmus):
 def test_pad_forces_make_up_the_wrench(fmus, environment):
     """f_ext is exactly the wrench of the pad forces at the pads (spinexo.fmus.pads), so the
     controller's estimator sees the truth through ideal sensors."""
-    pose = HOME + [0.001, -0.0015, 0.0005, 0.0, 0.0, 0.0]   # translated: pad normals unchanged
+    pose = HOME + [0.001, -0.0015, 0.0005, 0.004, -0.003, 0.02]
     with Slave(fmus["torso"]) as slave:
-        slave.init({"environment": environment}, {**_pose(pose), **_twist([0.01, 0, 0, 0, 0, 0])})
+        slave.init({"environment": environment}, {**_pose(pose), **_twist([0.01, 0, 0, 0, 0, 0.1])})
         for _ in range(20):
             slave.step(1e-3)
         wrench, pads = np.array(slave.get(WRENCH)), np.array(slave.get(PADS))
     assert np.count_nonzero(pads) >= 3
-    np.testing.assert_allclose(wrench, pad_wrench(*default_pads(), pads), rtol=1e-12, atol=1e-12)
+    rotation = SGP.default().rotation(pose)
+    np.testing.assert_allclose(wrench, pad_wrench(*default_pads(), pads, rotation), rtol=1e-12,
+                               atol=1e-12)
 
 
 def test_torso_segment_preload_and_stiffness_per_direction(fmus):
