@@ -25,14 +25,22 @@ _INTEGER = {"Integer", "Enumeration", "Int8", "UInt8", "Int16", "UInt16", "Int32
 
 
 def resolve_fmu_path(source: str, base_dir: Path, where: str) -> Path:
-    """``builtin:NAME`` -> ``spinexo.fmus.fmu_path(NAME)``; else a path relative to ``base_dir``."""
+    """``builtin:NAME`` -> ``spinexo.fmus.fmu_path(NAME)`` (``builtin:NAME-fmi3``: the FMI 3.0
+    build); else a path relative to ``base_dir``."""
     if source.startswith("builtin:"):
         name = source[len("builtin:"):]
+        version = 3 if name.endswith("-fmi3") else 2
+        name = name.removesuffix("-fmi3")
         try:
-            from spinexo.fmus import fmu_path
+            from spinexo.fmus import available, fmu_path
         except ImportError:
             raise SpinexoError(f"builtin FMU {name!r}: the spinexo.fmus package is not available", where) from None
-        return Path(fmu_path(name))
+        names = list(available())
+        if name not in names:
+            near = closest(name, names)
+            raise SpinexoError(f"no builtin FMU {name!r}" + (f" (closest: {', '.join(near)})" if near else
+                                                             f" (builtin: {', '.join(names)})"), where)
+        return Path(fmu_path(name, version))
     path = Path(source).expanduser()
     if not path.is_absolute():
         path = base_dir / path

@@ -159,3 +159,21 @@ def test_continuous_system_is_integrated_with_rk4(run):
 def test_time_is_counted_in_ticks_not_accumulated(run):
     s = run(chain(stop=1.0, step=1e-3, loop=False, output_interval=0.1)).signals
     np.testing.assert_array_equal(s["time"], 0.0 + np.arange(11) * 100 * 1e-3)
+
+
+def test_fmi3_builds_of_the_test_fmus_run_identically_to_fmi2(run):
+    raw = chain(stop=0.1)
+    fmi2 = run(raw).signals
+    for name, spec in raw["components"].items():
+        spec["fmu"] += "-fmi3"
+    r = run(raw)
+    assert r.metadata["participants"]["osc"]["fmi_version"].startswith("3")
+    for name in fmi2.dtype.names:
+        np.testing.assert_array_equal(r.signals[name], fmi2[name])
+
+
+def test_unknown_builtin_fmu_names_the_closest(run):
+    raw = chain(stop=0.01)
+    raw["components"]["g1"]["fmu"] = "builtin:test_gian"
+    with pytest.raises(Exception, match=r"components.g1.fmu: no builtin FMU 'test_gian' \(closest: test_gain"):
+        run(raw)
