@@ -4,10 +4,12 @@ Inputs ``f_meas[1..6]`` (N, the normal force at each pad, pushing) and ``X_hat[1
 output ``F_m[1..6]``: the wrench the environment (the patient) exerts on the platform, in the
 base frame, moment about the platform origin -- the sign of F_e in paper eq. (7).
 
-Pad j sits at p_j with unit normal n_j, both in the platform frame; n_j is the direction of
-the force that a pressing contact exerts on the platform. Then
+Pad j sits at p_j with unit normal n_j, both in the platform frame; n_j points inward, towards
+the torso, so a pad pressed with normal force f_j >= 0 pushes the platform by -f_j n_j (the
+convention of the torso FMU, whose default pads -- ``spinexo.fmus.pads.default_pads`` -- are the
+defaults here too). Then
 
-    F_m = sum_j f_j [R n_j; (R p_j) x (R n_j)] = blkdiag(R, R) W f,   W = [n_j; p_j x n_j]_j,
+    F_m = -sum_j f_j [R n_j; (R p_j) x (R n_j)] = blkdiag(R, R) W f,  W = -[n_j; p_j x n_j]_j,
 
 with R = R(X_hat). ``wrench_mask`` (6 zeros/ones) keeps only some components (the paper fed back
 the forces in x and y only: ``wrench_mask = [1, 1, 0, 0, 0, 0]``); the default keeps all six.
@@ -19,33 +21,19 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from spinexo.blocks.core import DEFAULT_DT, MM, ParamReader, make_block, names
+from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_block, names
 from spinexo.blocks.model_terms import ModelTerms
 from spinexo.errors import SpinexoError
+from spinexo.fmus.pads import default_pads
 from spinexo.model import kernels
 
 INPUTS = names("f_meas", 6) + names("X_hat", 6)
 OUTPUTS = names("F_m", 6)
 
 
-def default_pads() -> tuple[np.ndarray, np.ndarray]:
-    """Default pad positions (6, 3) m and normals (6, 3), platform frame.
-
-    ASSUMPTION, until the torso FMU's ``spinexo.fmus.pads`` exists: six pads on the inner rim
-    of the platform ring (semi-axes 65 x 85 mm, see default_sgp.toml) at 30 + 60 k deg, in the
-    plane of the platform origin, normals pointing outward (the torso inside the ring pushes
-    the platform away from it).
-    """
-    angles = np.deg2rad(30.0 + 60.0 * np.arange(6))
-    a, b = 65 * MM, 85 * MM
-    positions = np.column_stack((a * np.cos(angles), b * np.sin(angles), np.zeros(6)))
-    normals = np.column_stack((np.cos(angles) / a, np.sin(angles) / b, np.zeros(6)))
-    return positions, normals / np.linalg.norm(normals, axis=1, keepdims=True)
-
-
 def pad_wrench_matrix(positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
-    """W (6, 6) with column j = [n_j; p_j x n_j] (platform frame)."""
-    return np.vstack((normals.T, np.cross(positions, normals).T))
+    """W (6, 6) with column j = -[n_j; p_j x n_j] (platform frame)."""
+    return -np.vstack((normals.T, np.cross(positions, normals).T))
 
 
 def wrench_estimator(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "wrench_estimator",

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from spinexo.blocks.wrench_estimator import default_pads, pad_wrench_matrix
 from spinexo.controllers.fast import compile
+from spinexo.fmus import pads
 from spinexo.model import kernels, rk4_step
 
 
@@ -35,11 +35,10 @@ class Run:
 
 
 def pad_wrench(pose, forces):
-    """The wrench on the platform of pad forces ``forces`` at the default pads (base frame)."""
-    positions, normals = default_pads()
-    local = pad_wrench_matrix(positions, normals) @ forces
-    R = kernels.rotation(pose[3], pose[4], pose[5])
-    return np.concatenate((R @ local[:3], R @ local[3:]))
+    """The wrench on the platform of pad forces ``forces`` at the default pads (base frame), as
+    the torso FMU's module computes it."""
+    positions, normals = pads.default_pads()
+    return pads.pad_wrench(positions, normals, forces, kernels.rotation(pose[3], pose[4], pose[5]))
 
 
 def simulate(controller, sgp, duration: float, *, start_state=None, push=None, substeps: int = 1,

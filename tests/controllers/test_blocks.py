@@ -101,8 +101,8 @@ def test_wrench_estimator_matches_per_pad_forces_and_moments(model, rng):
     pose = model.home_pose + np.array([0.003, -0.002, 0.001, 0.05, -0.04, 0.08])
     forces = rng.uniform(0, 20, 6)
     R = kernels.rotation(*pose[3:])
-    force = sum(f * (R @ n) for f, n in zip(forces, normals))
-    moment = sum(np.cross(R @ p, f * (R @ n)) for f, p, n in zip(forces, positions, normals))
+    force = sum(-f * (R @ n) for f, n in zip(forces, normals))   # normals point inward
+    moment = sum(np.cross(R @ p, -f * (R @ n)) for f, p, n in zip(forces, positions, normals))
     y = block.output(0.0, [], np.concatenate((forces, pose)))
     np.testing.assert_allclose(y, np.concatenate((force, moment)), atol=1e-12)
     masked = wrench_estimator(model, wrench_mask=[1, 1, 0, 0, 0, 0])
