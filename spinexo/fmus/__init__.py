@@ -1,7 +1,9 @@
 """The simulated hardware as FMI co-simulation FMUs built from the C sources in ``fmus/``.
 
-``fmu_path(name)`` returns the built ``.fmu`` (building it on first use, and again whenever its
-sources change); ``build_all()`` builds every FMU. See docs/fmus.md.
+``fmu_path(name)`` returns the built FMI 2.0 ``.fmu`` (building it on first use, and again
+whenever its sources change; ``fmu_path(name, fmi_version=3)`` the FMI 3.0 one from the same
+sources); ``build_all()`` builds every FMU; ``spinexo.fmus.pads.default_pads()`` gives the
+contact pads the torso FMU and the wrench estimator share. See docs/fmus.md.
 """
 
 from spinexo.fmus.build import available, build_all, fmu_path

@@ -3,6 +3,7 @@
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -98,7 +99,8 @@ def _random_input_run(path: str, seed: int) -> None:
 def test_random_inputs_never_crash_the_host(fmus, name):
     code = (f"from tests.fmus.test_conformance import _random_input_run; "
             f"_random_input_run({str(fmus[name])!r}, 5)")
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                            cwd=Path(__file__).resolve().parents[2])
     assert result.returncode == 0, result.stderr[-2000:]
 
 
