@@ -66,9 +66,6 @@ class System:
     notes: list[str] = field(default_factory=list)
     component_specs: dict = field(default_factory=dict)
 
-    def index(self, name: str) -> int:
-        return [p.name for p in self.participants].index(name)
-
 
 class _Component:
     """A diagram component whose ports are known (before its participant is made)."""
