@@ -65,7 +65,6 @@ class FmuSpec:
     folder: Path
     description: str
     sources: list[str]                # model C files in the folder
-    common_sources: list[str]         # C files from fmus/common
     default_experiment: dict[str, float]
     declarations: list[Declaration] = field(default_factory=list)
     variables: list[Variable] = field(default_factory=list)
@@ -99,7 +98,6 @@ def load_spec(folder: Path, resolve_default) -> FmuSpec:
         folder=folder,
         description=str(document["description"]),
         sources=list(document["sources"]),
-        common_sources=list(document.get("common_sources", [])),
         default_experiment={k: float(v) for k, v in document.get("default_experiment", {}).items()},
     )
     for source in spec.sources:
