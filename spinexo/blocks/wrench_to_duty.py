@@ -6,8 +6,8 @@ leg force is duty * max_force.
 
 Parameters: ``max_force`` (N per leg, default the model's), ``saturation`` (largest |duty|,
 default 1), ``rate_limit`` (largest |d duty / dt|, 1/s, default 500: a full swing 0 -> 1 in
-2 ms; ``inf`` switches it off). A non-finite input or a singular J (|det J| < 1e-12) holds the last duty (the
-supervisor trips on the cause). State: the last duty (6), zero at the start.
+2 ms; ``inf`` switches it off). A non-finite input or a singular J (|det J| < 1e-12) holds the
+last duty (the supervisor trips on the cause). State: the last duty (6), zero at the start.
 """
 
 from __future__ import annotations
