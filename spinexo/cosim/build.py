@@ -161,11 +161,24 @@ def _make_system(spec: ComponentSpec):
     else:
         factory, args = _import(spec.source, where), ()
     try:
-        return factory(*args, **spec.parameters)
+        system = factory(*args, **spec.parameters)
     except SpinexoError:
         raise
     except TypeError as error:
         raise SpinexoError(f"bad parameters for {spec.source!r}: {error}", f"{spec.where}.parameters") from None
+    return _fast(system)
+
+
+def _fast(system):
+    """An interconnected python-control system is stepped through the evaluation order computed
+    once by ``spinexo.controllers.fast`` (same results, ~10x faster than interconnect's sweeps)."""
+    import control
+
+    if isinstance(system, control.InterconnectedSystem):
+        from spinexo.controllers.fast import compile as compile_interconnection
+
+        return compile_interconnection(system)
+    return system
 
 
 def _make_block(spec: ComponentSpec) -> Participant:

@@ -169,19 +169,25 @@ def apply_overrides(raw: dict, overrides: list[str]) -> set[str]:
             raise SpinexoError(
                 f"no component {head!r}" + (f" (closest: {', '.join(near)})" if near else ""), where
             )
-        if rest.startswith("parameters."):
-            rest = rest[len("parameters."):]
-            components[head].setdefault("parameters", {})[rest] = value
-            done.add(f"components.{head}.parameters.{rest}")
-        elif rest in _COMPONENT_KEYS - {"parameters", "inputs"}:
+        if rest in _COMPONENT_KEYS - {"parameters", "inputs"}:
             if rest == "fmu" and isinstance(value, str) and not value.startswith("builtin:"):
                 value = str(Path(value).expanduser().absolute())  # relative to where the command runs
             components[head][rest] = value
             done.add(f"components.{head}.{rest}")
         else:
-            components[head].setdefault("parameters", {})[rest] = value
-            done.add(f"components.{head}.parameters.{rest}")
+            rest = rest.removeprefix("parameters.")
+            _set_parameter(components[head].setdefault("parameters", {}), rest, value)
+            done.add(f"components.{head}.parameters.{rest.partition('.')[0]}")
     return done
+
+
+def _set_parameter(parameters: dict, key: str, value) -> None:
+    """Set ``key``; ``law.K_d`` reaches into a parameter that is a table (a controller block's)."""
+    first, _, remainder = key.partition(".")
+    if remainder and isinstance(parameters.get(first), dict):
+        _set_parameter(parameters[first], remainder, value)
+    else:
+        parameters[key] = value
 
 
 class _Validator:

@@ -131,11 +131,32 @@ class FmuDescription:
         return variable.variability == "tunable" or variable.causality == "input"
 
 
+def expand_array_parameters(parameters: dict, description: FmuDescription, locate) -> dict:
+    """Give an FMU's array parameter as a list: ``max_force = [...]`` sets ``max_force[1]``...,
+    ``base_joint = [[...], ...]`` sets ``base_joint[1,1]``... (FMI 2.0 scalar names)."""
+    expanded = {}
+    for name, value in parameters.items():
+        if not isinstance(value, list) or name in description.variables:
+            expanded[name] = value
+            continue
+        array = np.asarray(value, dtype=object)
+        indexed = {f"{name}[{','.join(str(i + 1) for i in index)}]": item
+                   for index, item in np.ndenumerate(array)}
+        present = [key for key in indexed if key in description.variables]
+        width = sum(1 for variable in description.variables if variable.startswith(f"{name}["))
+        if not present or len(present) != width:
+            raise SpinexoError(f"{description.path.name} has {width} elements {name}[...], "
+                               f"the list gives {array.shape} values", locate(f"parameters.{name}"))
+        expanded.update(indexed)
+    return expanded
+
+
 class FmuParticipant(Participant):
     """Base for the FMI 2.0 / 3.0 participants: arrays, parameters, errors, clean-up."""
 
     def __init__(self, name: str, description: FmuDescription, inputs: list[str], outputs: list[str],
                  parameters: dict, where: str, locate=None):
+        parameters = expand_array_parameters(parameters, description, locate or (lambda f: f"{where}.{f}"))
         description.check(inputs, outputs, list(parameters), locate)
         self._locate = locate or (lambda field: f"{where}.{field}")
         self.name = name

@@ -1,0 +1,1 @@
+"""The paper's section V as runnable scenarios: diagrams, metrics, figures and the report."""
