@@ -75,14 +75,19 @@ def _open_archive(path: Path, where: str) -> zipfile.ZipFile:
                            "truncated or corrupt?)", where) from None
     except OSError as error:
         raise SpinexoError(f"cannot read the FMU: {error.strerror}", where) from None
-    try:
-        bad = archive.testzip()
-    except (zipfile.BadZipFile, zlib.error, EOFError, OSError, NotImplementedError) as error:
-        archive.close()
-        raise SpinexoError(f"corrupt zip archive: {error}", where) from None
-    if bad is not None:
-        archive.close()
-        raise SpinexoError(f"corrupt zip archive: member {bad} fails its CRC check", where)
+    for info in archive.infolist():
+        try:
+            with archive.open(info) as member:
+                while member.read(1 << 20):
+                    pass
+        except zipfile.BadZipFile as error:  # "Bad CRC-32 for file ..."
+            archive.close()
+            raise SpinexoError(f"corrupt zip archive: member {info.filename} fails its CRC check ({error})",
+                               where) from None
+        except (zlib.error, EOFError, OSError, NotImplementedError) as error:
+            archive.close()
+            raise SpinexoError(f"corrupt zip archive: member {info.filename} cannot be read ({error})",
+                               where) from None
     return archive
 
 
