@@ -16,6 +16,7 @@ COMMAND_MODULES = [
     "spinexo.fmus.commands",
     "spinexo.model.commands",
     "spinexo.hil.commands",
+    "spinexo.interop.commands",
     "spinexo.experiments.commands",
 ]
 

@@ -34,6 +34,9 @@ class SpinexoController(Fmi2Slave):
         self.runtime.reset(start_time)
 
     def do_step(self, current_time, step_size):
+        """Advance; a step that is no whole number of periods is refused (fmi2Discard) with a
+        logged message (pythonfmu passes messages on only with debug logging switched on). An
+        exception would make pythonfmu answer fmi2Fatal."""
         from spinexo.errors import SpinexoError
 
         try:
