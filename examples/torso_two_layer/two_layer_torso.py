@@ -15,7 +15,8 @@ thickness ``skin_thickness`` and stiffness k_s over a stiff rib k_r. While the s
 compressed both springs carry the same force, f = k_s k_r / (k_s + k_r) d + c_s d_dot; the skin
 bottoms out at d_b = h_s (1 + k_s / k_r) (skin compression h_s), after which the rib alone takes
 the rest, f = k_s h_s + k_r (d - d_b) + c_r d_dot. The force is continuous at d_b, only pushes
-(f >= 0, and 0 for d <= 0) and acts on the platform as -f_j n_j at R p_j.
+(f >= 0, and 0 for d <= 0) and, like the shipped torso's, acts along the pad's own normal: on the
+platform as -f_j R n_j^platform at R p_j, which is what ideal pad sensors report.
 
 Parameter defaults (pad positions and normals, the reference pose) are read from ``pads.json`` in
 the FMU's resources, written by ``build.py`` from spinexo's defaults; running the FMU needs numpy
@@ -76,7 +77,7 @@ def contact(x, v, positions, normals, reference, layers):
         force = layer_force(depth, rate, *(layers[k] for k in
                                            ("skin_stiffness", "skin_thickness", "skin_damping",
                                             "rib_stiffness", "rib_damping")))
-        push = -force * n
+        push = -force * (R @ normals[j]) / np.linalg.norm(normals[j])
         wrench[:3] += push
         wrench[3:] += np.cross(rp, push)
         forces[j], depths[j] = force, depth

@@ -234,29 +234,33 @@ def controller_reference(controller: str, parameters: dict, inputs: dict, steps:
     return run_spinexo(raw, steps)
 
 
-def closed_loop(controller_fmu: Path | None, steps: int = LOOP_STEPS, torso: str = "builtin:torso") -> dict:
+def closed_loop(controller_fmu: Path | None, steps: int = LOOP_STEPS, torso: str = "builtin:torso",
+                sensors: bool = True) -> dict:
     """The diagram dict of plant + torso + sensors + controller (the FMU, or with ``None`` the
-    python-control controller it was exported from), Jacobi."""
+    python-control controller it was exported from), Jacobi; ``sensors=False`` connects the
+    controller to the plant's leg lengths and the torso's pad forces directly (ideal sensors)."""
     name, parameters = LOOP_CONTROLLER
     controller = ({"kind": "fmu", "fmu": str(controller_fmu)} if controller_fmu is not None else
                   {"kind": "controller", "controller": name, "parameters": parameters})
-    return {
-        "name": "closed_loop",
-        "experiment": {"stop": steps * STEP, "step": STEP, "algorithm": "jacobi"},
-        "components": {
-            "plant": {"kind": "fmu", "fmu": "builtin:sgp_plant", "parameters": dict(LOOP_PLANT)},
-            "torso": {"kind": "fmu", "fmu": torso},
-            "sensors": {"kind": "fmu", "fmu": "builtin:sensors", "parameters": dict(LOOP_SENSORS)},
-            "controller": controller,
-        },
-        "connections": {
-            "torso.x[1:6]": "plant.x[1:6]", "torso.v[1:6]": "plant.v[1:6]",
-            "plant.f_ext[1:6]": "torso.f_ext[1:6]",
-            "sensors.q[1:6]": "plant.q[1:6]", "sensors.f_pad[1:6]": "torso.f_pad[1:6]",
-            "controller.q_meas[1:6]": "sensors.q_meas[1:6]", "controller.f_meas[1:6]": "sensors.f_meas[1:6]",
-            "plant.duty[1:6]": "controller.duty[1:6]",
-        },
+    components = {
+        "plant": {"kind": "fmu", "fmu": "builtin:sgp_plant", "parameters": dict(LOOP_PLANT)},
+        "torso": {"kind": "fmu", "fmu": torso},
+        "sensors": {"kind": "fmu", "fmu": "builtin:sensors", "parameters": dict(LOOP_SENSORS)},
+        "controller": controller,
     }
+    connections = {
+        "torso.x[1:6]": "plant.x[1:6]", "torso.v[1:6]": "plant.v[1:6]",
+        "plant.f_ext[1:6]": "torso.f_ext[1:6]",
+        "sensors.q[1:6]": "plant.q[1:6]", "sensors.f_pad[1:6]": "torso.f_pad[1:6]",
+        "controller.q_meas[1:6]": "sensors.q_meas[1:6]", "controller.f_meas[1:6]": "sensors.f_meas[1:6]",
+        "plant.duty[1:6]": "controller.duty[1:6]",
+    }
+    if not sensors:
+        del components["sensors"], connections["sensors.q[1:6]"], connections["sensors.f_pad[1:6]"]
+        connections["controller.q_meas[1:6]"] = "plant.q[1:6]"
+        connections["controller.f_meas[1:6]"] = "torso.f_pad[1:6]"
+    return {"name": "closed_loop", "experiment": {"stop": steps * STEP, "step": STEP, "algorithm": "jacobi"},
+            "components": components, "connections": connections}
 
 
 def zero_first_step(raw: dict) -> dict:
