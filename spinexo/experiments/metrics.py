@@ -59,6 +59,7 @@ def contact_metrics(time, contact_force, actuator_force, steady_window: float = 
         "contact_start_s": start,
         "contact_force_peak_n": peak(norm),
         "contact_force_steady_n": float(np.mean(norm[steady])),
+        "contact_force_std_last_second_n": float(np.std(norm[steady])),
         "contact_force_chatter_n_per_s": chatter(time, contact_force),
         "actuator_force_peak_n": peak(actuator_force),
         "actuator_force_chatter_n_per_s": chatter(time, actuator_force),

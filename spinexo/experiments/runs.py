@@ -37,6 +37,13 @@ class VariantRun:
             raise SpinexoError(f"the run did not record {missing[0]}", f"variant {self.variant.label}")
         return np.column_stack([self.result.signals[f] for f in fields])
 
+    def parameter(self, component: str, *path: str):
+        """A parameter of a component as the run used it (after the variant's overrides)."""
+        value = self.result.metadata["diagram"]["content"]["components"][component]["parameters"]
+        for key in path:
+            value = value[key]
+        return value
+
     def pose_error(self) -> np.ndarray:
         """True pose minus desired pose, (n, 6) in m and rad."""
         return self.columns("plant.x", 6) - self.columns("controller.X_d", 6)

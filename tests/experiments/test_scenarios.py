@@ -52,3 +52,37 @@ def test_collision_tracks_before_contact(collision_impedance):
     t = collision_impedance.time
     error = np.linalg.norm(collision_impedance.pose_error()[:, :3], axis=1)
     assert np.max(error[t < 0.4]) < 1e-4
+
+
+@pytest.fixture(scope="module")
+def testrig_impedance(tmp_path_factory):
+    return run("testrig", "impedance", tmp_path_factory.mktemp("testrig"))
+
+
+def test_testrig_is_in_contact_from_the_start(testrig_impedance):
+    pads = testrig_impedance.columns("torso.f_pad", 6)
+    assert np.all(pads[0] > 1.0)          # the foam is preloaded at t = 0
+    assert np.all(pads > 0.0)             # and never lets go in the short run
+
+
+def test_testrig_platform_at_rest_is_in_static_equilibrium(testrig_impedance):
+    """Before the motion starts (t < 1 s): J^T f_act + f_ext = G(X) (paper eq. (7) at rest), on
+    average: the sensor noise jitters the legs, and f_act leaves out the rotors' inertial force."""
+    sgp = SGP.default()
+    t = testrig_impedance.time
+    poses = testrig_impedance.columns("plant.x", 6)
+    forces = testrig_impedance.columns("plant.f_act", 6)
+    wrenches = testrig_impedance.columns("torso.f_ext", 6)
+    residuals, weights = [], []
+    for k in np.flatnonzero((t > 0.5) & (t < 0.95)):
+        _, _, G = sgp.dynamics(poses[k], np.zeros(6))
+        residuals.append(sgp.jacobian(poses[k]).T @ forces[k] + wrenches[k] - G)
+        weights.append(np.linalg.norm(G[:3]))
+    assert np.linalg.norm(np.mean(residuals, axis=0)[:3]) < 0.02 * np.mean(weights)
+
+
+def test_testrig_sensor_noise_is_seeded(tmp_path):
+    first = run("testrig", "impedance", tmp_path / "a").columns("sensors.f_meas", 6)
+    second = run("testrig", "impedance", tmp_path / "b").columns("sensors.f_meas", 6)
+    assert np.array_equal(first, second)
+    assert np.std(np.diff(first[:, 0])) > 0     # there is noise to reproduce
