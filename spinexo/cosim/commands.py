@@ -74,6 +74,8 @@ def run_command(args) -> int:
         if bar is not None:
             bar.close()
     print(summary(diagram, result))
+    if args.hardware:
+        print(link_summary(result))
     if result.status == "completed":
         return 0
     return 130 if result.fault and "Ctrl-C" in result.fault["reason"] else 1
@@ -108,6 +110,14 @@ def summary(diagram, result) -> str:
     for kind, path in result.files.items():
         lines.append(f"{kind:<10} {path}")
     return "\n".join(lines)
+
+
+def link_summary(result) -> str:
+    """The hardware link's statistics (spinexo.hil.stats) in one line."""
+    from spinexo.hil.stats import format_summary
+
+    statistics = result.metadata["participants"].get("hardware", {}).get("statistics")
+    return f"link       {format_summary(statistics) if statistics else 'no statistics'}"
 
 
 def show_command(args) -> int:

@@ -26,6 +26,12 @@ def register(subparsers) -> None:
     emulator.add_argument("--hardware", choices=["fmus", "standin"], default="fmus",
                           help="the plant + torso + sensors FMUs, or the Python stand-in "
                                "(first-order legs); default %(default)s")
+    emulator.add_argument("--diagram", default=None, metavar="DIAGRAM.toml",
+                          help="serve this diagram's hardware group (its components with group = "
+                               "\"hardware\", their connections and parameters, the experiment's "
+                               "step); default: the builtin FMUs with their defaults, any step")
+    emulator.add_argument("--set", action="append", default=[], metavar="COMPONENT.FIELD=VALUE",
+                          help="override a field of the --diagram (repeatable), as for spinexo run")
     emulator.add_argument("--seed", type=int, default=0, help="session ids")
     emulator.add_argument("--duration", type=float, default=None,
                           help="exit after this many seconds")
@@ -61,12 +67,23 @@ def register(subparsers) -> None:
     check.set_defaults(handler=run_check_command)
 
 
-def _hardware_factory(kind: str):
-    if kind == "standin":
+def _hardware(args):
+    """(make_hardware, step or None, description, notes) for the emulator's options."""
+    if args.hardware == "standin":
+        if args.diagram or args.set:
+            raise SpinexoError("the stand-in takes no diagram", "crio-emulator --diagram")
         from spinexo.hil.standin import FirstOrderLegs
-        return FirstOrderLegs
-    from spinexo.hil.hardware import fmu_hardware_factory
-    return fmu_hardware_factory()
+        return FirstOrderLegs, None, "standin hardware", ()
+    from spinexo.hil.hardware import hardware_factory
+    if args.diagram is None:
+        if args.set:
+            raise SpinexoError("--set needs a --diagram", "crio-emulator --set")
+        make, spec = hardware_factory()
+        return make, None, "fmus hardware", spec.notes
+    from spinexo.cosim.diagram import load_diagram
+    make, spec = hardware_factory(load_diagram(args.diagram, args.set))
+    members = ", ".join(spec.diagram.components)
+    return make, spec.step, f"hardware of {args.diagram}: {members}, step {spec.step:g} s", spec.notes
 
 
 def run_emulator(args) -> int:
@@ -78,9 +95,9 @@ def run_emulator(args) -> int:
                          jitter=args.jitter_ms * 1e-3, duplicate=args.duplicate,
                          reorder=args.reorder, reorder_delay=args.reorder_ms * 1e-3,
                          corrupt=args.corrupt, seed=args.fault_seed)
-    emulator = Emulator(_hardware_factory(args.hardware), SGP.default().stroke_limits,
-                        faults=faults, seed=args.seed,
-                        log=lambda line: print(line, flush=True))
+    make_hardware, step, description, notes = _hardware(args)
+    emulator = Emulator(make_hardware, SGP.default().stroke_limits, faults=faults,
+                        seed=args.seed, log=lambda line: print(line, flush=True), step=step)
     try:
         host, port = emulator.bind(args.host, args.port)
     except OSError as error:
@@ -95,7 +112,9 @@ def run_emulator(args) -> int:
         timer = threading.Timer(args.duration, done.set)
         timer.daemon = True
         timer.start()
-    print(f"listening on udp://{host}:{port} ({args.hardware} hardware)", flush=True)
+    print(f"listening on udp://{host}:{port} ({description})", flush=True)
+    for note in notes:
+        print(f"note: {note}", flush=True)
     emulator.serve(done.is_set)
     print("statistics " + json.dumps(emulator.statistics()), flush=True)
     return 0

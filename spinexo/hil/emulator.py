@@ -2,8 +2,9 @@
 
 The "hardware" is any ``Participant`` with inputs ``duty[1..6]`` and outputs including
 ``q_meas[1..6]`` and ``f_meas[1..6]`` (its other outputs can be granted as auxiliary channels):
-the FMU group (``spinexo.hil.hardware``) or a stand-in (``spinexo.hil.standin``). One session at
-a time, opened by HELLO; the session's mode decides how the hardware is stepped:
+a diagram's hardware group (``spinexo.hil.hardware``) or a stand-in (``spinexo.hil.standin``).
+Given ``step`` (a diagram's), a HELLO asking for another period is refused. One session at a
+time, opened by HELLO; the session's mode decides how the hardware is stepped:
 
 - lock-step: one hardware step per new command, from the command's simulation time; the
   measurement answers it. A repeated command is answered again from the cache (not stepped).
@@ -79,8 +80,9 @@ class Emulator:
     def __init__(self, make_hardware: Callable[[], Participant],
                  stroke_limits: tuple[np.ndarray, np.ndarray],
                  faults: FaultConfig = FaultConfig(), seed: int = 0,
-                 log: Callable[[str], None] = lambda line: None):
+                 log: Callable[[str], None] = lambda line: None, step: float | None = None):
         self.make_hardware = make_hardware
+        self.step_ns = None if step is None else p.seconds_to_ns(step)
         self.l_min, self.l_max = (np.asarray(v, dtype=np.float64) for v in stroke_limits)
         self.faults = FaultInjector(faults)
         self.fault_config = faults
@@ -221,6 +223,11 @@ class Emulator:
             return
         if session is not None:
             self._close("the peer opened a new session")
+        if self.step_ns is not None and hello.step_ns != self.step_ns:
+            self._log(f"refused hello from {sender}: step {hello.step_ns} ns, the hardware "
+                      f"runs at {self.step_ns} ns")
+            self._refuse(hello, sender, p.UNSUPPORTED)
+            return
         hardware = self.make_hardware()
         missing = [name for name in READINGS + list(hello.aux_names)
                    if name not in hardware.outputs]
@@ -238,8 +245,8 @@ class Emulator:
         try:
             hardware.setup(hello.start_time)
             hardware.set_inputs(np.zeros(len(hardware.inputs)))
-            session.outputs = np.array(hardware.get_outputs(), dtype=np.float64)
             hardware.exit_initialization()
+            session.outputs = np.array(hardware.get_outputs(), dtype=np.float64)
         except Exception as error:   # noqa: BLE001 -- any hardware failure refuses the session
             self._log(f"refused hello from {sender}: hardware setup failed: {error}")
             hardware.terminate()

@@ -242,6 +242,8 @@ class HilLink(Participant):
 
     def _missed(self, what: str) -> None:
         self.stats.deadline_misses += 1
+        if self.stats.first_miss_time is None:
+            self.stats.first_miss_time = self._time
         self._consecutive += 1
         if MODES[self.options.mode] == p.HARD:
             raise _Fault(f"hard real-time deadline missed: {what}")

@@ -27,6 +27,7 @@ class LinkStatistics:
     superseded: int = 0             # real time: received, but a newer one came in the same cycle
     saturated_duties: int = 0
     end_stop_cycles: int = 0
+    first_miss_time: float | None = None    # s, simulation time of the first missed cycle
     rejected: Counter = field(default_factory=Counter)
     rtt_ns: list[int] = field(default_factory=list)
 
@@ -42,6 +43,7 @@ class LinkStatistics:
             "rtt_us_max": float(rtt.max()) if rtt.size else None,
             "deadline_misses": self.deadline_misses,
             "deadline_share": met / self.cycles if self.cycles else None,
+            "first_miss_time": self.first_miss_time,
             "lost": self.lost,
             "late": self.late,
             "duplicate": self.duplicate,

@@ -56,8 +56,8 @@ def link(url, **options):
     return make_link(url, DUTIES, OUTPUTS, STEP, mode="lockstep", **options)
 
 
-def test_lockstep_equals_in_process(emulator):
-    process = emulator()
+def test_lockstep_equals_in_process(shared_emulator):
+    process = shared_emulator
     reference = in_process(600)
     remote = run(link(process.url), 600)
     assert np.max(np.abs(remote - reference)) <= 1e-12
@@ -83,8 +83,8 @@ def test_faulty_channel_still_equals_in_process(emulator, faults, counted):
         assert emulator_stats["rejected"]["corrupt"] > 0
 
 
-def test_saturated_duties_are_clipped_before_sending(emulator):
-    process = emulator()
+def test_saturated_duties_are_clipped_before_sending(shared_emulator):
+    process = shared_emulator
     participant = link(process.url)
     participant.setup(0.0)
     try:
@@ -134,8 +134,8 @@ def test_killed_emulator_is_noticed_within_the_miss_limit(emulator):
     assert participant.stats.lost == 3
 
 
-def test_refusals_name_the_problem(emulator):
-    process = emulator()
+def test_refusals_name_the_problem(shared_emulator):
+    process = shared_emulator
     with pytest.raises(SpinexoError, match=r"unsupported configuration.*\['x\[1\]'\]"):
         make_link(process.url, DUTIES, READINGS + ["x[1]"], STEP, mode="lockstep").setup(0.0)
     with pytest.raises(SpinexoError, match="expected udp://HOST:PORT"):

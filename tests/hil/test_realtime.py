@@ -16,9 +16,9 @@ from spinexo.hil.stats import LinkStatistics
 from .test_lockstep import OUTPUTS, STEP, in_process, link, run
 
 
-def test_realtime_readings_follow_the_duties_the_cRIO_reports_applying(emulator):
+def test_realtime_readings_follow_the_duties_the_cRIO_reports_applying(shared_emulator):
     """Replaying the applied duties of each tick in-process reproduces every reading."""
-    process = emulator()
+    process = shared_emulator
     url = parse_url(process.url)
     session = HostSession(url, LinkStatistics())
     try:
@@ -33,6 +33,7 @@ def test_realtime_readings_follow_the_duties_the_cRIO_reports_applying(emulator)
         while (got := session.receive(deadline)) is not None:
             readings.append(got[0].reading)
     finally:
+        session.command(p.STOP, 0.0, np.zeros(6))   # frees the shared emulator
         session.close()
     ticks = [r.tick for r in readings]
     assert ticks == list(range(1, len(ticks) + 1))       # loopback: nothing lost or reordered
@@ -88,8 +89,8 @@ def test_foreign_packets_and_wrong_session_ids_are_dropped_and_counted(emulator)
     assert participant.stats.rejected["foreign"] == 200
 
 
-def test_watchdog_zeroes_the_duties_when_the_host_goes_silent(emulator):
-    process = emulator()
+def test_watchdog_zeroes_the_duties_when_the_host_goes_silent(shared_emulator):
+    process = shared_emulator
     session = HostSession(parse_url(process.url), LinkStatistics())
     watchdog = 0.05
     try:
@@ -108,6 +109,7 @@ def test_watchdog_zeroes_the_duties_when_the_host_goes_silent(emulator):
             else:
                 before.append(reading)
     finally:
+        session.command(p.STOP, 0.0, np.zeros(6))   # frees the shared emulator
         session.close()
     assert zeroed is not None
     reading, arrival = zeroed
