@@ -17,7 +17,7 @@ setup() {
 }
 
 case "${1:-}" in
-    reproduce) setup; exec "$venv/bin/spinexo" model ;;
+    reproduce) setup; exec "$venv/bin/spinexo" reproduce all --out "${2:-results}" ;;
     test) setup; shift; exec "$venv/bin/python" -m pytest -q "$@" ;;
     *) echo "usage: ./run.sh reproduce [OUT_DIR] | ./run.sh test [PYTEST_ARGS]" >&2; exit 2 ;;
 esac

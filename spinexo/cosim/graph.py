@@ -11,7 +11,6 @@ point is consistent with the inputs at the same point.
 
 from __future__ import annotations
 
-import heapq
 from dataclasses import dataclass
 
 import numpy as np
@@ -113,11 +112,14 @@ class FeedthroughGraph:
                     indegree[s] += 1
                     children[src].append(s)
         ready = [s for s in nodes if indegree[s] == 0]
-        heapq.heapify(ready)
         evaluate: list[int] = []
         finalised: dict[int, int] = {}  # node -> index of the evaluation after which it is final
         while ready:
-            s = heapq.heappop(ready)
+            # Finish what is ready of the participant being evaluated before moving on, so each
+            # participant is evaluated once per tick unless a feedthrough chain makes it return.
+            current = evaluate[-1] if evaluate else -1
+            s = min(ready, key=lambda node: (int(self.owner[node]) != current, int(self.owner[node]), node))
+            ready.remove(s)
             p = int(self.owner[s])
             if not evaluate or evaluate[-1] != p:
                 evaluate.append(p)
@@ -125,7 +127,7 @@ class FeedthroughGraph:
             for child in children[s]:
                 indegree[child] -= 1
                 if indegree[child] == 0:
-                    heapq.heappush(ready, child)
+                    ready.append(child)
         first = {}
         last = {}
         for e, p in enumerate(evaluate):
