@@ -59,4 +59,4 @@ def matrix_command(args) -> int:
         print(table)
     else:
         print(f"wrote the table into {write_table(Path(args.docs), table)}")
-    return 0 if all(cell.ok for row in results for cell in row.cells) else 1
+    return 0 if all(cell.ok for row in results for cell in row.cells.values()) else 1

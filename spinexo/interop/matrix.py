@@ -199,31 +199,40 @@ def start_inputs(path: Path) -> dict[str, float]:
     return {name: float(description.variables[name].start or 0.0) for name in description.inputs}
 
 
-def standalone_row(label: str, made_by: str, path: Path, reference: Signals | None = None) -> Row:
-    """One FMU in every column, inputs at their start values; ``reference`` defaults to our master."""
+def standalone_row(spec: "FmuRow") -> Row:
+    """One FMU in every column with its inputs at their start values, against ``spec.reference``
+    (default: our master on the same FMU)."""
     from spinexo.cosim.fmu import FmuDescription
 
+    path = spec.path
     description = FmuDescription(Path(path), str(path))
     inputs, outputs = start_inputs(path), list(description.outputs)
-    row = Row(label, made_by, description.model.fmiVersion)
+    row = Row(spec.label, spec.made_by, description.model.fmiVersion)
     steps = STANDALONE_STEPS
-    raw = {"experiment": {"stop": steps * STEP, "step": STEP, "algorithm": "jacobi"},
-           "components": {"c": {"kind": "fmu", "fmu": str(path), "inputs": inputs}}}
-    ours = _attempt(lambda: run_spinexo(raw, steps))
-    if reference is None:
+    ours = _attempt(lambda: run_spinexo(single_fmu(path, inputs, steps), steps))
+    if spec.reference is None:
         row.cells["spinexo"] = ours if isinstance(ours, Cell) else Cell("reference", "reference")
         reference = ours
     else:
-        row.cells["spinexo"] = ours if isinstance(ours, Cell) else compare(reference, ours)
+        reference = _attempt(lambda: spec.reference(inputs))
+        if not isinstance(reference, Cell):
+            row.cells["spinexo"] = ours if isinstance(ours, Cell) else compare(reference, ours)
     if isinstance(reference, Cell):
-        row.cells.update({c: Cell("error", "no reference") for c in ("fmpy", "libcosim")})
+        row.cells.update({c: Cell("error", f"no reference: {reference.detail}") for c in COLUMNS
+                          if c not in row.cells})
         return row
     row.cells["fmpy"] = _cell(reference, lambda: run_fmpy_fmu(path, inputs, outputs, steps))
     if description.version == 2:
         row.cells["libcosim"] = _cell(reference, lambda: run_libcosim_fmu(path, inputs, outputs, steps))
     else:
-        row.cells["libcosim"] = Cell("n/a", f"libcosim runs FMI 1.0 / 2.0 only (this is FMI {description.model.fmiVersion})")
+        row.cells["libcosim"] = Cell("n/a", "libcosim runs FMI 1.0 / 2.0 only")
     return row
+
+
+def single_fmu(path: Path, inputs: dict, steps: int) -> dict:
+    """The diagram dict of one FMU (component ``c``) with constant inputs, Jacobi."""
+    return {"experiment": {"stop": steps * STEP, "step": STEP, "algorithm": "jacobi"},
+            "components": {"c": {"kind": "fmu", "fmu": str(path), "inputs": dict(inputs)}}}
 
 
 def controller_reference(controller: str, parameters: dict, inputs: dict, steps: int) -> Signals:
@@ -290,8 +299,7 @@ def closed_loop_row(controller_fmu: Path, folder: Path, steps: int = LOOP_STEPS)
     else:
         cell = _cell(zeroed, lambda: run_fmpy_ssp(ssp, raw, steps))
         if cell.ok:
-            cell.detail += ("; fmpy.ssp starts every connector at 0.0, so its first step has zero "
-                            "inputs: compared with our master doing the same")
+            cell.detail += " against our master with zero inputs over the first step, as fmpy.ssp starts"
         row.cells["fmpy"] = cell
     row.cells["libcosim"] = _cell(reference, lambda: run_libcosim_ssp(ssp, steps))
     return row
@@ -371,18 +379,38 @@ def build_two_layer_torso(folder: Path) -> Path:
     return module.build(folder)
 
 
-def build_rows(folder: Path) -> list[tuple[str, str, Path]]:
-    """(label, made by, path) of every standalone FMU row, building what needs building."""
+@dataclass
+class FmuRow:
+    """A standalone row: ``reference(inputs)`` gives the signals to compare with (None: our
+    master on this FMU)."""
+
+    label: str
+    made_by: str
+    path: Path
+    reference: Callable[[dict], Signals] | None = None
+
+
+def build_rows(folder: Path) -> list[FmuRow]:
+    """Every standalone row, building what needs building; an FMI 3.0 build is compared with our
+    master's run of the FMI 2.0 build of the same sources, the exported controller with the
+    python-control controller it was made from."""
     from spinexo.fmus import available, fmu_path
     from spinexo.interop.export_fmu import export_controller_fmu
 
-    rows = [(f"{name}", "spinexo (C, fmus/)", fmu_path(name)) for name in available()]
+    rows = []
+    for name in available():
+        fmi2 = fmu_path(name)
+        rows.append(FmuRow(name, "spinexo (C, fmus/)", fmi2))
+        rows.append(FmuRow(f"{name} (FMI 3.0 build)", "spinexo (C, fmus/)", fmu_path(name, fmi_version=3),
+                           lambda inputs, fmi2=fmi2: run_spinexo(single_fmu(fmi2, inputs, STANDALONE_STEPS),
+                                                                 STANDALONE_STEPS)))
     name, parameters = LOOP_CONTROLLER
-    rows.append((f"exported controller: {name}", "spinexo export-fmu (pythonfmu)",
-                 export_controller_fmu(name, parameters, folder / f"{name}.fmu")))
-    rows.append(("two-layer torso (examples/torso_two_layer)", "pythonfmu", build_two_layer_torso(folder)))
-    rows.append(("FMPy template, x += h u, y = p x", "FMPy template + CMake",
-                 fmpy_template_fmu(folder / "template.fmu")))
+    rows.append(FmuRow(f"exported controller: {name}", "spinexo export-fmu (pythonfmu)",
+                       export_controller_fmu(name, parameters, folder / f"{name}.fmu"),
+                       lambda inputs: controller_reference(name, parameters, inputs, STANDALONE_STEPS)))
+    rows.append(FmuRow("two-layer torso (examples/torso_two_layer)", "pythonfmu", build_two_layer_torso(folder)))
+    rows.append(FmuRow("FMPy template, x += h u, y = p x", "FMPy template + CMake",
+                       fmpy_template_fmu(folder / "template.fmu")))
     return rows
 
 
@@ -390,21 +418,13 @@ def run_matrix(progress: Callable[[str], None] = lambda text: None) -> list[Row]
     """Build every row's FMU in a temporary folder and run the whole matrix."""
     with tempfile.TemporaryDirectory(prefix="spinexo-matrix-") as tmp:
         folder = Path(tmp)
+        specs = build_rows(folder)
         results = []
-        controller_fmu = None
-        for label, made_by, path in build_rows(folder):
-            progress(f"row: {label}")
-            reference = None
-            if made_by.startswith("spinexo export-fmu"):
-                controller_fmu = path
-                name, parameters = LOOP_CONTROLLER
-                reference = _attempt(lambda: controller_reference(name, parameters, start_inputs(path),
-                                                                  STANDALONE_STEPS))
-                if isinstance(reference, Cell):
-                    results.append(Row(label, made_by, "2.0", {c: reference for c in COLUMNS}))
-                    continue
-            results.append(standalone_row(label, made_by, path, reference))
+        for spec in specs:
+            progress(f"row: {spec.label}")
+            results.append(standalone_row(spec))
         progress("row: closed loop (SSP)")
+        controller_fmu = next(spec.path for spec in specs if spec.made_by.startswith("spinexo export-fmu"))
         results.append(closed_loop_row(controller_fmu, folder))
     return results
 
