@@ -45,10 +45,13 @@ class FmuFile:
     binary: str  # the archive path of this platform's binary
 
 
-def check_fmu_file(path: str | Path) -> FmuFile:
-    """Check ``path`` (see the module docstring); raise ``SpinexoError`` on the first problem."""
+def check_fmu_file(path: str | Path, where: str | None = None) -> FmuFile:
+    """Check ``path`` (see the module docstring); raise ``SpinexoError`` on the first problem.
+
+    The error's locator is the file, after ``where`` if given (e.g. the diagram field naming it).
+    """
     path = Path(path)
-    where = str(path)
+    where = str(path) if where is None else f"{where}: {path}"
     if not path.is_file():
         raise SpinexoError("no such FMU file", where)
     archive = _open_archive(path, where)

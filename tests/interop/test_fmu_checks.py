@@ -96,6 +96,12 @@ def test_model_exchange_only(gain, tmp_path):
     assert "no co-simulation interface" in failure(bad)
 
 
+def test_the_locator_can_name_the_diagram_field(tmp_path):
+    with pytest.raises(SpinexoError) as caught:
+        check_fmu_file(tmp_path / "absent.fmu", "collision.toml: components.torso.fmu")
+    assert str(caught.value) == f"collision.toml: components.torso.fmu: {tmp_path / 'absent.fmu'}: no such FMU file"
+
+
 def test_missing_file_and_missing_description(gain, tmp_path):
     assert failure(tmp_path / "absent.fmu") == "no such FMU file"
     bad = rewrite_fmu(gain, tmp_path / "nodescription.fmu", drop=("modelDescription.xml",))

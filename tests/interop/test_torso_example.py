@@ -1,6 +1,8 @@
 """The two-layer torso example: its contact law, its wrench, and swapped into a closed loop in
 place of the shipped torso by one line of the diagram."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -115,3 +117,26 @@ def test_swapped_into_the_loop_by_one_line_it_equals_the_shipped_torso_in_its_li
     common = {name: theirs[name] for name in ours if name in theirs}
     cell = matrix.compare(common, ours)
     assert cell.ok and cell.error < 1e-9
+
+
+def test_swapped_into_the_collision_scenario_the_controller_measures_its_wrench(two_layer_fmu):
+    """diagrams/collision.toml with the torso line pointing at the example (and the shipped
+    torso's parameters dropped): it runs, the pads carry the preload, and the controller's
+    wrench estimate from the pad forces (ideal sensors, x and y kept by its wrench_mask) is the
+    example's contact wrench."""
+    import tomllib
+
+    from spinexo.cosim.diagram import diagram_from_dict
+    from spinexo.cosim.run import RunOptions, run_diagram
+
+    path = Path(__file__).resolve().parents[2] / "diagrams" / "collision.toml"
+    raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    raw["components"]["torso"]["fmu"] = str(two_layer_fmu)
+    raw["components"]["torso"].pop("parameters", None)
+    raw["experiment"].update(stop=0.1, output_interval="1 ms")
+    result = run_diagram(diagram_from_dict(raw, path), RunOptions())
+    assert result.status == "completed", result.reason
+    signals = result.signals
+    assert np.all(signals["torso.f_pad[1]"] > 8.0)
+    for i in (1, 2):
+        np.testing.assert_allclose(signals[f"controller.F_m[{i}]"], signals[f"torso.f_ext[{i}]"], rtol=0, atol=1e-12)
