@@ -10,9 +10,10 @@ from spinexo.interop.slots import SLOTS, check_slot
 from tests.interop.conftest import rewrite_fmu, sub_once
 
 
+@pytest.mark.parametrize("fmi_version", [2, 3])
 @pytest.mark.parametrize("slot, name", [("plant", "sgp_plant"), ("torso", "torso"), ("sensors", "sensors")])
-def test_spinexo_fmus_fit_their_slots(slot, name):
-    assert check_slot(fmu_path(name), slot) == []
+def test_spinexo_fmus_fit_their_slots(slot, name, fmi_version):
+    assert check_slot(fmu_path(name, fmi_version=fmi_version), slot) == []
 
 
 def test_the_example_torso_fits_and_the_controller_fits_nothing(two_layer_fmu, controller_fmu):
