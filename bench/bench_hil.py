@@ -5,8 +5,12 @@
    echo process, measured in the same process, so the ratio is the protocol's own cost.
 2. A soft real-time run at 1 kHz for 30 s with a feedback controller on the measurements:
    the share of cycles that meet their deadline (target >= 99.9 %), RTT, misses, losses.
+3. The same for a scenario diagram (default diagrams/collision.toml: the impedance controller,
+   the plant and torso FMUs served by ``crio-emulator --diagram``) through ``run_diagram``,
+   beside the in-process step cost of the same diagram (its share of the period).
 
 Run: .venv/bin/python bench/bench_hil.py [--seconds 30] [--runs 5] [--hardware standin|fmus]
+     [--diagram diagrams/collision.toml]
 Appends a section to bench/RESULTS.md under "HIL".
 """
 
@@ -69,6 +73,24 @@ def run_link(url: str, mode: str, cycles: int, step: float) -> dict:
     return link.metadata()["statistics"]
 
 
+def run_scenario(diagram: str, seconds: float) -> tuple[dict, str, float]:
+    """(link statistics, run status, in-process s per step) of ``diagram`` in soft real time."""
+    from spinexo.cosim import RunOptions, load_diagram, run_diagram
+
+    overrides = [f"experiment.stop={seconds}"]
+    emulator, line = start([sys.executable, "-m", "spinexo.cli", "crio-emulator", "--port", "0",
+                            "--diagram", diagram, "--set", overrides[0]])
+    try:
+        hil = load_diagram(diagram, overrides + ["hardware.mode=soft", "hardware.miss_limit=1000"])
+        result = run_diagram(hil, RunOptions(hardware=line.split()[2]))
+    finally:
+        emulator.terminate()
+        emulator.wait(timeout=10)
+    in_process = run_diagram(load_diagram(diagram, overrides))
+    return (result.metadata["participants"]["hardware"]["statistics"], result.status,
+            in_process.time_per_step)
+
+
 def udp_peer(port: int, rounds: int) -> np.ndarray:
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.connect(("127.0.0.1", port))
@@ -89,6 +111,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("--rounds", type=int, default=2000)
     parser.add_argument("--hardware", default="standin")
+    parser.add_argument("--diagram", default=str(RESULTS.parent.parent / "diagrams" / "collision.toml"))
     parser.add_argument("--rt-priority", type=int, default=50,
                         help="SCHED_FIFO priority of this process and the emulator (0: none)")
     args = parser.parse_args()
@@ -118,6 +141,7 @@ def main() -> None:
         for proc in (emulator, echo):
             proc.terminate()
             proc.wait(timeout=10)
+    scenario, status, step_cost = run_scenario(args.diagram, args.seconds)
     rtt = (np.median(p50), np.median(p99), np.median(peer50), np.median(peer99))
     share = realtime["deadline_share"]
     lines = [
@@ -146,6 +170,19 @@ def main() -> None:
         "",
         "In real time the RTT runs from sending a command to the measurement of the tick that "
         "applied it, so it includes the wait for the cRIO loop's next tick (up to one period).",
+    ]
+    lines += [
+        "",
+        f"Soft real-time run of {Path(args.diagram).name}, 1 kHz, {args.seconds:g} s, its own "
+        "controller, its hardware group served by `crio-emulator --diagram` (one run):",
+        "",
+        "| status | cycles | deadline met | target | misses | lost | late | RTT p50 / p99 / max us "
+        "| in-process step / period |",
+        "|---|---|---|---|---|---|---|---|---|",
+        f"| {status} | {scenario['cycles']} | {100 * scenario['deadline_share']:.3f} % | 99.9 % | "
+        f"{scenario['deadline_misses']} | {scenario['lost']} | {scenario['late']} | "
+        f"{scenario['rtt_us_p50']:.0f} / {scenario['rtt_us_p99']:.0f} / "
+        f"{scenario['rtt_us_max']:.0f} | {step_cost * 1e6:.0f} us / 1000 us |",
     ]
     text = "\n".join(lines)
     print(text)

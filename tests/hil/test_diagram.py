@@ -2,11 +2,13 @@
 diagram's hardware group equals the in-process run (the real ``run_diagram`` path)."""
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from spinexo.cli import main
 from spinexo.cosim import RunOptions, load_diagram, run_diagram
 from spinexo.errors import SpinexoError
 from spinexo.hil.hardware import DUTIES, GroupParticipant, hardware_factory, hardware_spec
@@ -47,10 +49,16 @@ def controller_signals(signals) -> list[str]:
     return [name for name in signals.dtype.names if name.startswith("controller.")]
 
 
-def test_lockstep_run_of_collision_equals_the_in_process_run(served, reference):
-    result = remote(served.url, SHORT + HARDWARE_OPTIONS)
-    assert result.status == "completed", result.reason
-    ours, theirs = result.signals, reference.signals
+def test_lockstep_run_of_collision_equals_the_in_process_run(served, reference, tmp_path, capsys):
+    """``spinexo run --hardware`` (the CLI, its result files and its link statistics line)."""
+    code = main(["run", COLLISION, *sets(*SHORT, *HARDWARE_OPTIONS), "--hardware", served.url,
+                 "--out", str(tmp_path), "--no-progress"])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    assert re.search(r"^link +500 cycles, RTT p50 \d+ us .* deadline 100.00 % met \(0 missed\), "
+                     r"lost 0, late 0, duplicate 0, rejected 0$", out, re.M), out
+    ours = np.genfromtxt(tmp_path / "results.csv", delimiter=",", names=True, deletechars="")
+    theirs = reference.signals
     names = controller_signals(ours)
     assert len(names) >= 6 and "controller.duty[1]" in names
     assert len(ours) == len(theirs) == 101
@@ -59,10 +67,7 @@ def test_lockstep_run_of_collision_equals_the_in_process_run(served, reference):
     compared = names + [f"plant.q[{i}]" for i in range(1, 7)] + [f"torso.f_pad[{i}]" for i in range(1, 7)]
     worst = max(np.max(np.abs(ours[name] - theirs[name])) for name in compared)
     assert worst <= 1e-12
-    duty = theirs["controller.duty[1]"]
-    assert np.ptp(duty) > 1e-7          # the duties changed: a one-step lag would show
-    statistics = result.metadata["participants"]["hardware"]["statistics"]
-    assert statistics["cycles"] == 500 and statistics["lost"] == 0
+    assert np.ptp(theirs["controller.duty[1]"]) > 1e-7   # the duties changed: a lag would show
 
 
 def test_a_killed_emulator_stops_the_run_within_the_miss_limit_and_keeps_the_results(tmp_path):
