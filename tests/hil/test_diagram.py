@@ -70,6 +70,31 @@ def test_lockstep_run_of_collision_equals_the_in_process_run(served, reference, 
     assert np.ptp(theirs["controller.duty[1]"]) > 1e-7   # the duties changed: a lag would show
 
 
+@pytest.mark.parametrize("name", ["testrig", "aidc"])
+def test_lockstep_runs_of_the_other_scenarios_equal_their_in_process_runs(name):
+    """testrig: DC motors and the sensors FMU's seeded noise, only q_meas / f_meas on the link
+    (what a real cRIO offers); aidc: the plant alone, no FSRs (f_meas reads 0)."""
+    path = str(ROOT / "diagrams" / f"{name}.toml")
+    overrides = ["experiment.stop=0.3", "controller.trajectory.t_start=0.0"]
+    process = EmulatorProcess("--diagram", path, *sets(*overrides))
+    try:
+        result = run_diagram(load_diagram(path, overrides + HARDWARE_OPTIONS),
+                             RunOptions(hardware=process.url))
+    finally:
+        process.kill()
+    assert result.status == "completed", result.reason
+    link = result.metadata["participants"]["hardware"]
+    in_process = run_diagram(load_diagram(path, overrides)).signals
+    names = controller_signals(result.signals)
+    assert len(names) >= 6
+    for signal in names:
+        assert np.max(np.abs(result.signals[signal] - in_process[signal])) <= 1e-12, signal
+    assert np.ptp(in_process["controller.duty[1]"]) > 1e-4
+    if name == "testrig":
+        assert sorted(link["outputs"]) == sorted(f"{kind}_meas[{i}]" for kind in "qf"
+                                                 for i in range(1, 7))
+
+
 def test_a_killed_emulator_stops_the_run_within_the_miss_limit_and_keeps_the_results(tmp_path):
     """Killed at tick 1000 (the master's progress hook): the next step fails after the miss
     limit's attempts; results.csv and run.json hold everything up to the kill."""
