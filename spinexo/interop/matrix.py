@@ -140,6 +140,7 @@ def run_libcosim_fmu(path: Path, inputs: dict, outputs: list[str], steps: int) -
 
 
 def run_libcosim_ssp(path: Path, steps: int) -> Signals:
+    from libcosimpy.CosimEnums import CosimVariableCausality, CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
 
     execution = CosimExecution.from_ssp_file(str(path))
@@ -147,15 +148,12 @@ def run_libcosim_ssp(path: Path, steps: int) -> Signals:
     for info in execution.slave_infos():
         slave = info.name.decode()
         for variable in execution.slave_variables(info.index):
-            if variable.causality == _LIBCOSIM_OUTPUT and variable.type == _LIBCOSIM_REAL:
+            if (variable.causality == CosimVariableCausality.OUTPUT.value
+                    and variable.type == CosimVariableType.REAL.value):
                 names.append(f"{slave}.{variable.name.decode()}")
                 wanted.setdefault(info.index, []).append(variable.reference)
     rows = _libcosim_steps(execution, wanted, steps)
     return {name: rows[:, k] for k, name in enumerate(names)}
-
-
-_LIBCOSIM_OUTPUT = 2  # libcosimpy.CosimEnums.CosimVariableCausality.OUTPUT
-_LIBCOSIM_REAL = 0  # libcosimpy.CosimEnums.CosimVariableType.REAL
 
 
 def _libcosim_steps(execution, wanted: dict[int, list[int]], steps: int) -> np.ndarray:
