@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from spinexo.blocks.aidc import error_dynamics, lyapunov_matrix
 from spinexo.blocks.core import DEFAULT_DT
 from spinexo.blocks.pose_estimator import low_pass_coefficient
 from spinexo.experiments import metrics
@@ -53,6 +54,7 @@ def _multisine(frequency) -> str:
 
 FAST_MOTION = "controller.supervisor={velocity_limit = 1.0, angular_velocity_limit = 10.0}"
 EXACT_SENSING = "controller.pose_estimator={velocity_cutoff_hz = inf, acceleration_cutoff_hz = inf}"
+FILTER_100_HZ = "controller.pose_estimator={velocity_cutoff_hz = 100.0, acceleration_cutoff_hz = 100.0}"
 THREE_MASSES = [i in MASSES for i in range(7)]
 ALL = [True] * 7
 SLOW = (0.5, 0.7, 0.9, 1.1, 1.3, 0.6)
@@ -68,6 +70,10 @@ VARIANTS = (
                                   "experiment.stop=30.0")),
     Variant("fast multisine measured", (_law("measured", ALL), FAST_MOTION, _multisine(FAST),
                                         "experiment.stop=8.0")),
+    Variant("fast multisine desired", (_law("desired", ALL), FAST_MOTION, _multisine(FAST),
+                                       "experiment.stop=20.0")),
+    Variant("fast multisine measured, 100 Hz", (_law("measured", ALL), FAST_MOTION, _multisine(FAST),
+                                                FILTER_100_HZ, "experiment.stop=20.0")),
     Variant("fast multisine exact sensing", (_law("measured", ALL), FAST_MOTION, _multisine(FAST),
                                              EXACT_SENSING, "experiment.stop=12.0")),
 )
@@ -156,7 +162,8 @@ def analyse(runs: dict[str, VariantRun], out: Path) -> ScenarioReport:
     table = {label: _variant_metrics(run, truth, sgp) for label, run in runs.items()}
     lines = _subset(runs, ("line measured", "line desired"))
     sines = _subset(runs, ("multisine measured", "multisine desired"))
-    fast = _subset(runs, ("fast multisine measured", "fast multisine exact sensing"))
+    fast = _subset(runs, ("fast multisine measured", "fast multisine measured, 100 Hz",
+                          "fast multisine desired", "fast multisine exact sensing"))
     names = [THETA_NAMES[i] for i in MASSES]
     figures = [
         figure(out / "aidc_paper_setup.png", "AIDC with the paper's gains K_p = K_d = I",
@@ -175,8 +182,9 @@ def analyse(runs: dict[str, VariantRun], out: Path) -> ScenarioReport:
     if fast:
         figures.append(figure(
             out / "aidc_estimator.png", "Multisine 1.0-2.6 Hz: default pose estimator vs exact sensing",
-            [panel_of(fast, "error [%] (clipped at 100)", THETA_NAMES[:4], _relative_percent([0, 1, 2, 3])),
-             panel_of(fast, "position error [mm]", ("x", "y", "z"), position_mm)]))
+            [panel_of(fast, "error [%] (clipped at 100)", ("m_p", "I_pzz"), _relative_percent([0, 3])),
+             panel_of(fast, "position error [mm]", ("norm",),
+                      lambda run: np.linalg.norm(position_mm(run), axis=1)[:, None])]))
     findings = _findings(table, sgp)
     return ScenarioReport("aidc", "Adaptive inverse dynamics control (paper Fig. 12, Table II)",
                           table, figures, findings, [_table_ii(table)])
@@ -197,7 +205,7 @@ def _findings(table: dict, sgp: SGP) -> list[Finding]:
         f"with theta^ = 0.6 theta the IDC loop's static error is K_p X~ = M^^-1 G~ "
         f"(eq. (16) at rest): z error {static[2]:.2f} m for K_p = 1, against a 50 mm stroke; at "
         f"t = 0 the platform accelerates at {initial[2]:.2f} m/s^2 (model), so it passes 0.05 m/s "
-        f"within {abs(0.05 / initial[2]) * 1e3:.0f} ms. K_p would need about "
+        f"within {abs(0.05 / initial[2]) * 1e3:.0f} ms (the run: {paper['supervisor_trip_s']} s, at 10 ms output steps). K_p would need about "
         f"{abs(static[2]) / 1e-3:.0f} for a 1 mm static error; with K_p = 100, K_d = 20 (below) "
         f"the loop holds and adapts")]
     line = table["line measured"]
@@ -212,7 +220,8 @@ def _findings(table: dict, sgp: SGP) -> list[Finding]:
     along = exc["error_along_directions_final"]
     start = exc["error_along_directions_initial"]
     line_reason = (
-        f"the straight line (slow, in xy) excites the three masses almost only through gravity: "
+        f"the straight line (21 mm in 7 s, so accelerations far below g) excites the three masses "
+        f"almost only through gravity, whose columns are nearly parallel: "
         f"the relative Gram matrix of M^-1 Y along it has singular values "
         f"{', '.join(f'{s:.3g}' for s in sv)} (condition {sv[0] / sv[-1]:.0f}); the relative error "
         f"along the strong direction went from {start[0]:+.3f} to {along[0]:+.4f}, along the two "
@@ -245,7 +254,9 @@ def _findings(table: dict, sgp: SGP) -> list[Finding]:
         f"{np.sqrt(diag['I_limb_xx'] / diag['m_p']):.4f}",
         diag["m_piston"] < 0.01 * diag["m_p"],
         "the piston (centre of mass 35 mm from the platform joint) moves nearly with the platform, "
-        "so its mass adds to the platform's; a 40 % error in it is not negligible in our model"))
+        "so its six masses (0.285 kg) add to the platform's (0.502 kg); a 40 % error in it is not "
+        "negligible in our model. The cylinder (centre of mass 67.5 mm from the base joint, which "
+        "does not move) is the leg mass with little influence, the opposite of Table II's split"))
     sv = sine["gram_singular_values"]
     findings.append(Finding(
         "(ours) an exciting trajectory identifies the parameters the line cannot",
@@ -258,21 +269,30 @@ def _findings(table: dict, sgp: SGP) -> list[Finding]:
     if "fast multisine measured" in table:
         lag_v, lag_a = estimator_lags()
         fast, exact = table["fast multisine measured"], table["fast multisine exact sensing"]
+        desired, filtered = table["fast multisine desired"], table["fast multisine measured, 100 Hz"]
+        A, B = error_dynamics(100.0 * np.eye(6), 20.0 * np.eye(6))
+        BtP = B.T @ lyapunov_matrix(A, np.eye(12))
         findings.append(Finding(
             "(ours) the measured and the desired regressor behave alike",
             f"at 0.5-1.3 Hz: m_p {_err(table, 'multisine measured', 'm_p'):.1f} % vs "
-            f"{_err(table, 'multisine desired', 'm_p'):.1f} %; at 1.0-2.6 Hz with the default pose "
+            f"{_err(table, 'multisine desired', 'm_p'):.1f} %. At 1.0-2.6 Hz with the default pose "
             f"estimator the measured variant diverges (supervisor trip at "
             f"{fast['supervisor_trip_s']} s, m_p error {_err(table, 'fast multisine measured', 'm_p'):.0f} %), "
-            f"with unfiltered estimates it converges (m_p {_err(table, 'fast multisine exact sensing', 'm_p'):.1f} %, "
-            f"tracking {exact['position_error_rms_last_second_mm']:.3f} mm in the last second)",
-            fast["supervisor_trip_s"] is None,
+            f"the desired one drifts (m_p {_err(table, 'fast multisine desired', 'm_p'):.1f} %, "
+            f"I_pyy {_err(table, 'fast multisine desired', 'I_pyy'):.1f} % after 20 s), the measured one "
+            f"with a 100 Hz acceleration filter drifts alike (m_p "
+            f"{_err(table, 'fast multisine measured, 100 Hz', 'm_p'):.1f} %); with unfiltered estimates "
+            f"it converges (m_p {_err(table, 'fast multisine exact sensing', 'm_p'):.1f} %, tracking "
+            f"{exact['position_error_rms_last_second_mm']:.3f} mm in the last second)",
+            fast["supervisor_trip_s"] is None and desired["supervisor_trip_s"] is None
+            and filtered["supervisor_trip_s"] is None,
             f"the pose estimator's twist lags {lag_v * 1e3:.1f} ms and its acceleration "
-            f"{lag_a * 1e3:.1f} ms (difference + low-pass, 100 Hz / 20 Hz): at 2.6 Hz that is "
-            f"{np.degrees(2 * np.pi * 2.6 * lag_a):.0f} deg on the regressor's acceleration columns and "
-            f"a twist error of {2 * np.pi * 2.6 * lag_v * 100:.1f} % of the velocity, comparable to the "
-            f"tracking error rate that drives eq. (21) (B^T P e is dominated by X~_dot); the "
-            f"adaptation then follows the estimator's error, an inertia estimate grows, the "
-            f"effective loop gain with it, and the loop goes unstable. Halving the frequencies "
-            f"halves these errors and the run converges (multisine rows)"))
+            f"{lag_a * 1e3:.1f} ms (difference + low-pass, 100 Hz / 20 Hz). At 2.6 Hz that is "
+            f"{np.degrees(2 * np.pi * 2.6 * lag_a):.0f} deg of phase on the measured regressor's "
+            f"acceleration columns -- the measured variant diverges (an inertia estimate grows, the "
+            f"loop gain M^ K_p with it) -- and a twist error of {2 * np.pi * 2.6 * lag_v * 100:.1f} % "
+            f"of the velocity in both variants, of the order of the tracking error rate that drives "
+            f"eq. (21): B^T P e = {BtP[0, 0]:.4f} X~ + {BtP[0, 6]:.4f} X~_dot (K_p = 100, K_d = 20, "
+            f"Q = I), dominated by X~_dot, so the estimate follows the estimator's error and drifts. "
+            f"At half the frequencies both errors halve and the runs converge (multisine rows)"))
     return findings
