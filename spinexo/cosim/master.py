@@ -82,7 +82,7 @@ def simulate(system: System, progress=None, progress_every: int = 0) -> Outcome:
     state = {"who": None}
     try:
         try:
-            init_sweeps = _initialise(system, graph, values, sources, state)
+            init_sweeps = initialise(system, graph, values, sources, state)
             state["loop_started"] = clock.perf_counter()
             n_rows, ticks_done = _loop(system, graph, values, sources, rows, record_index, state,
                                        progress, progress_every)
@@ -130,7 +130,7 @@ def _record_index(system: System, sources) -> np.ndarray:
                     dtype=np.intp)
 
 
-def _initialise(system: System, graph: FeedthroughGraph, values, sources, state) -> int:
+def initialise(system: System, graph: FeedthroughGraph, values, sources, state) -> int:
     """Set up every participant, then sweep (set inputs, get outputs) to consistent outputs."""
     participants = system.participants
     start = system.start

@@ -2,8 +2,7 @@
 
 from pathlib import Path
 
-from spinexo.experiments.reproduce import reproduce
-from spinexo.experiments.scenarios import SCENARIOS
+SCENARIO_NAMES = ("collision", "testrig", "aidc")  # spinexo.experiments.scenarios.SCENARIOS
 
 
 def register(subparsers) -> None:
@@ -11,8 +10,8 @@ def register(subparsers) -> None:
         "reproduce", help="reproduce the paper's simulations and experiment (section V)",
         description="Run the paper's scenarios (diagrams/*.toml) and write PNG figures, report.md "
                     "and metrics.json to --out.")
-    parser.add_argument("names", nargs="+", metavar="NAME", choices=["all", *SCENARIOS],
-                        help=f"all, or one or more of: {', '.join(SCENARIOS)}")
+    parser.add_argument("names", nargs="+", metavar="NAME", choices=["all", *SCENARIO_NAMES],
+                        help=f"all, or one or more of: {', '.join(SCENARIO_NAMES)}")
     parser.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
     parser.add_argument("--short", action="store_true", help="the short versions the tests run")
     parser.set_defaults(handler=run)
@@ -31,6 +30,8 @@ def _progress_bar(label):
 
 
 def run(args) -> int:
+    from spinexo.experiments.reproduce import reproduce  # heavy imports only when it runs
+
     report, metrics = reproduce(args.names, args.out, short=args.short, progress=_progress_bar)
     print(f"report   {report}\nmetrics  {metrics}")
     return 0

@@ -209,10 +209,10 @@ class GroupParticipant(Participant):
 
     def setup(self, start_time: float) -> None:
         """Set up and initialise the members as the master does (its sweeps to a fixed point)."""
-        from spinexo.cosim.master import _initialise
+        from spinexo.cosim.master import initialise
 
         system = dataclasses.replace(self.system, start=float(start_time))
-        _initialise(system, self._graph, self._values, self.system.sources, {})
+        initialise(system, self._graph, self._values, self.system.sources, {})
 
     def set_inputs(self, values: np.ndarray) -> None:
         self._duty = np.asarray(values, dtype=np.float64)

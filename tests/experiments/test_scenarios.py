@@ -86,3 +86,9 @@ def test_testrig_sensor_noise_is_seeded(tmp_path):
     second = run("testrig", "impedance", tmp_path / "b").columns("sensors.f_meas", 6)
     assert np.array_equal(first, second)
     assert np.std(np.diff(first[:, 0])) > 0     # there is noise to reproduce
+
+
+def test_command_line_lists_every_scenario():
+    from spinexo.experiments.commands import SCENARIO_NAMES
+
+    assert SCENARIO_NAMES == tuple(SCENARIOS)
