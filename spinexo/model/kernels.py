@@ -32,6 +32,28 @@ def skew(r):
 
 
 @njit(cache=True)
+def small_matmul(A, B):
+    """A @ B by plain loops: for the 3 x 3 and 3 x 6 products here this is several times faster
+    than numba's '@', which calls BLAS."""
+    out = np.zeros((A.shape[0], B.shape[1]))
+    for r in range(A.shape[0]):
+        for k in range(A.shape[1]):
+            a = A[r, k]
+            for c in range(B.shape[1]):
+                out[r, c] += a * B[k, c]
+    return out
+
+
+@njit(cache=True)
+def small_matvec(A, v):
+    out = np.zeros(A.shape[0])
+    for r in range(A.shape[0]):
+        for k in range(A.shape[1]):
+            out[r] += A[r, k] * v[k]
+    return out
+
+
+@njit(cache=True)
 def rotation(alpha, beta, gamma):
     """R = Rz(gamma) Ry(beta) Rx(alpha), the platform's orientation in the base frame."""
     ca, sa = np.cos(alpha), np.sin(alpha)
@@ -153,31 +175,31 @@ def _accumulate_leg(M, C, G, theta, s, rb, length, length_rate, v_b, omega, c1, 
         G_leg[r] = -m_g * (gravity[r] - s_g * s[r]) - m2 * s_g * s[r]
     B = skew(rb)
     W = skew(omega)
-    D = B @ W - W @ B
+    D = small_matmul(B, W) - small_matmul(W, B)
     N = np.empty((3, 6))   # M_i J_i
     K = np.empty((3, 6))   # M_i J_i_dot + C_i J_i
     N[:, :3] = M_leg
-    N[:, 3:] = -(M_leg @ B)
+    N[:, 3:] = -small_matmul(M_leg, B)
     K[:, :3] = C_leg
-    K[:, 3:] = M_leg @ D - C_leg @ B
+    K[:, 3:] = small_matmul(M_leg, D) - small_matmul(C_leg, B)
     M[:3, :] += N
-    M[3:, :] += B @ N
+    M[3:, :] += small_matmul(B, N)
     C[:3, :] += K
-    C[3:, :] += B @ K
+    C[3:, :] += small_matmul(B, K)
     G[:3] += G_leg
-    G[3:] += B @ G_leg
+    G[3:] += small_matvec(B, G_leg)
 
 
 @njit(cache=True)
 def _add_platform(M, C, G, theta, R, omega, gravity):
     """Platform terms: M_p = blkdiag(m_p I, R I_p R^T), C_p = blkdiag(0, [w x] R I_p R^T),
     G_p = [-m_p g; 0], with I_p = diag(I_pxx, I_pyy, I_pzz) in the platform frame."""
-    inertia_base = R @ np.diag(theta[1:4]) @ R.T
+    inertia_base = small_matmul(small_matmul(R, np.diag(theta[1:4])), R.T.copy())
     for k in range(3):
         M[k, k] += theta[0]
         G[k] -= theta[0] * gravity[k]
     M[3:, 3:] += inertia_base
-    C[3:, 3:] += skew(omega) @ inertia_base
+    C[3:, 3:] += small_matmul(skew(omega), inertia_base)
 
 
 @njit(cache=True)
@@ -228,5 +250,5 @@ def regressor(pose, twist, acc, base_joints, platform_joints, cyl_com, piston_co
             _add_platform(M, C, G, unit, R, twist[3:], gravity)
         else:
             _add_legs(M, C, G, unit, twist, lengths, units, rb, cyl_com, piston_com, gravity)
-        Y[:, k] = M @ acc + C @ twist + G
+        Y[:, k] = small_matvec(M, acc) + small_matvec(C, twist) + G
     return Y
