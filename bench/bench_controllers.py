@@ -9,8 +9,8 @@ InterconnectedSystem evaluation of the same system (the peer), and the blocks ca
 with their inputs already gathered (the floor: what the blocks themselves cost).
 """
 
-import datetime
-import platform
+from results_file import append, heading  # bench/results_file.py
+
 import statistics
 import sys
 import time
@@ -25,7 +25,6 @@ from spinexo.controllers.fast import compile  # noqa: E402
 from spinexo.model import SGP  # noqa: E402
 from tests.controllers.closed_loop import simulate  # noqa: E402
 
-RESULTS = Path(__file__).with_name("RESULTS.md")
 MOVE = {"delta_x_mm_deg": [10, -10, 5, 1, -1, 3], "t_f": 1.0}
 
 
@@ -82,18 +81,14 @@ def main():
         peer = per_step_us(system, samples[:100], 3)
         floor = direct_us(fast, samples, 7)
         rows.append((name, compiled, floor, peer))
-    lines = [f"\n## Controllers ({datetime.date.today()}, {platform.machine()}, "
-             f"{platform.python_implementation()} {platform.python_version()}; one step = output"
-             " + dynamics; median of 7 x 1000 steps, python-control 3 x 100)\n",
+    lines = [heading("Controllers", "one step = output + dynamics; median of 7 x 1000 steps, "
+                     "python-control 3 x 100"), "",
              "| controller | compiled us | blocks alone us | python-control interconnect us "
              "| target us | compiled / python-control |", "|---|---|---|---|---|---|"]
     for name, compiled, floor, peer in rows:
         lines.append(f"| {name} | {compiled:.1f} | {floor:.1f} | {peer:.1f} | 150 | "
                      f"{compiled / peer:.3f} |")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    with RESULTS.open("a") as handle:
-        handle.write(text)
+    append("\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -10,8 +10,8 @@ our exporter writes, with a time-series observer on the same four signals) and f
 simulate_ssp (a pure-Python master; run over 10^4 steps because it is slow, reported per step).
 """
 
-import datetime
-import platform
+from results_file import append, heading  # bench/results_file.py
+
 import statistics
 import sys
 import tempfile
@@ -24,7 +24,6 @@ from spinexo.cosim.diagram import diagram_from_dict  # noqa: E402
 from spinexo.cosim.run import RunOptions, run_diagram  # noqa: E402
 from spinexo.cosim.ssp import export_ssp  # noqa: E402
 
-RESULTS = Path(__file__).with_name("RESULTS.md")
 STEP = 1e-3
 STEPS = 100_000
 FMPY_STEPS = 10_000
@@ -100,10 +99,8 @@ def main() -> None:
         ]
     libcosim_us = figures[2][1]
     fmpy_us = figures[3][1]
-    today = datetime.date.today().isoformat()
     lines = [
-        f"## Co-simulation master ({today}, {platform.machine()}, CPython {platform.python_version()}, "
-        f"median of {REPEATS} runs)",
+        heading("Co-simulation master", f"median of {REPEATS} runs"),
         "",
         f"Three FMUs (oscillator -> gain -> gain, closed loop) at 1 kHz, {STEPS} macro steps "
         f"(fmpy.ssp: {FMPY_STEPS}), four signals recorded to memory at every step.",
@@ -115,10 +112,7 @@ def main() -> None:
         target = "<= 5" if label.startswith("spinexo") else "-"
         lines.append(f"| {label} | {us:.2f} | {us / FMUS:.2f} | {target} | {us / libcosim_us:.2f} | "
                      f"{us / fmpy_us:.3f} |")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    with open(RESULTS, "a", encoding="utf-8") as handle:
-        handle.write("\n" + text)
+    append("\n".join(lines))
 
 
 if __name__ == "__main__":

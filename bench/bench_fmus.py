@@ -8,8 +8,8 @@ is the same 1 ms of plant motion with spinexo.model's Python/numba RK4 (rk4_step
 internal step) in the same process.
 """
 
-import datetime
-import platform
+from results_file import append, heading  # bench/results_file.py
+
 import statistics
 import time
 from pathlib import Path
@@ -21,7 +21,6 @@ from fmpy.fmi2 import FMU2Slave
 from spinexo.fmus import fmu_path
 from spinexo.model import SGP, rk4_step
 
-RESULTS = Path(__file__).with_name("RESULTS.md")
 STEP = 1e-3
 CASES = [  # label, FMU, parameters (name -> value), target us
     ("sgp_plant, ideal actuators", "sgp_plant", {}, 20),
@@ -94,17 +93,12 @@ def peer_cost(calls):
 def main():
     rows = [(label, fmu_step_cost(name, params, 20000), target) for label, name, params, target in CASES]
     peer = peer_cost(500)
-    today = datetime.date.today().isoformat()
-    lines = [f"## FMUs ({today}, {platform.machine()}, CPython {platform.python_version()}, "
-             "median of 7 runs, doStep of 1 ms through FMU2Slave)", "",
+    lines = [heading("FMUs", "median of 7 runs, doStep of 1 ms through FMU2Slave"), "",
              "| FMU | us per doStep | target us | ratio to the peer |", "|---|---|---|---|"]
     for label, cost, target in rows:
         lines.append(f"| {label} | {cost:.2f} | {target if target else '-'} | {cost / peer:.4f} |")
     lines.append(f"| peer: spinexo.model rk4_step, 1 ms at 0.5 ms | {peer:.1f} | - | 1.0 |")
-    text = "\n".join(lines)
-    print(text)
-    with RESULTS.open("a") as handle:
-        handle.write("\n" + text + "\n")
+    append("\n".join(lines))
 
 
 if __name__ == "__main__":

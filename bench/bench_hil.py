@@ -16,10 +16,10 @@ Appends a section to bench/RESULTS.md under "HIL".
 
 from __future__ import annotations
 
+from results_file import append, heading  # bench/results_file.py
+
 import argparse
-import datetime
 import os
-import platform
 import selectors
 import socket
 import subprocess
@@ -32,7 +32,6 @@ import numpy as np
 from spinexo.hil import make_link
 from spinexo.hil.link import DUTIES, READINGS
 
-RESULTS = Path(__file__).with_name("RESULTS.md")
 ECHO = """
 import socket, sys
 s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0))
@@ -111,7 +110,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("--rounds", type=int, default=2000)
     parser.add_argument("--hardware", default="standin")
-    parser.add_argument("--diagram", default=str(RESULTS.parent.parent / "diagrams" / "collision.toml"))
+    parser.add_argument("--diagram", default=str(Path(__file__).resolve().parents[1] / "diagrams" / "collision.toml"))
     parser.add_argument("--rt-priority", type=int, default=50,
                         help="SCHED_FIFO priority of this process and the emulator (0: none)")
     args = parser.parse_args()
@@ -146,8 +145,7 @@ def main() -> None:
     share = realtime["deadline_share"]
     lines = [
         "",
-        f"## HIL ({datetime.date.today().isoformat()}, {platform.machine()}, CPython "
-        f"{platform.python_version()}, {args.hardware} hardware, loopback, {scheduling})",
+        heading("HIL", f"{args.hardware} hardware, loopback, {scheduling}"),
         "",
         f"Lock-step round trip, median of {args.runs} runs x {args.rounds} commands:",
         "",
@@ -184,10 +182,7 @@ def main() -> None:
         f"{scenario['rtt_us_p50']:.0f} / {scenario['rtt_us_p99']:.0f} / "
         f"{scenario['rtt_us_max']:.0f} | {step_cost * 1e6:.0f} us / 1000 us |",
     ]
-    text = "\n".join(lines)
-    print(text)
-    with RESULTS.open("a") as out:
-        out.write(text + "\n")
+    append("\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -6,17 +6,14 @@ The peer is a 6 x 6 numpy.linalg.solve in the same process, which every controll
 anyway; the ratio makes the figures comparable across machines.
 """
 
-import datetime
-import platform
+from results_file import append, heading  # bench/results_file.py
+
 import statistics
 import time
-from pathlib import Path
 
 import numpy as np
 
 from spinexo.model import SGP
-
-RESULTS = Path(__file__).with_name("RESULTS.md")
 
 
 def median_us(function, calls=20000, repeats=7):
@@ -45,16 +42,12 @@ def main():
         ("regressor", median_us(lambda: sgp.regressor(pose, twist, acc)), 60),
         ("inverse kinematics", median_us(lambda: sgp.leg_lengths(pose)), None),
     ]
-    lines = [f"\n## Model ({datetime.date.today()}, {platform.machine()}, {platform.python_implementation()} "
-             f"{platform.python_version()}, median of 7 x 20000 calls)\n",
+    lines = [heading("Model", "median of 7 x 20000 calls"), "",
              "| call | us | target us | ratio to a 6x6 numpy solve |", "|---|---|---|---|"]
     for label, value, target in rows:
         lines.append(f"| {label} | {value:.2f} | {target or '-'} | {value / peer:.1f} |")
     lines.append(f"| peer: numpy.linalg.solve 6x6 | {peer:.2f} | - | 1.0 |")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    with RESULTS.open("a") as handle:
-        handle.write(text)
+    append("\n".join(lines))
 
 
 if __name__ == "__main__":
