@@ -38,7 +38,7 @@ def test_in_a_closed_loop_it_equals_python_control_up_to_one_ulp_of_time(control
     with_fmu = matrix.run_spinexo(matrix.closed_loop(controller_fmu), matrix.LOOP_STEPS)
     native = matrix.run_spinexo(matrix.closed_loop(None), matrix.LOOP_STEPS)
     cell = matrix.compare(native, with_fmu)
-    assert cell.status == "close" and cell.error < 1e-13
+    assert cell.ok and cell.error < 1e-13
     # The reason: spinexo.cosim.pycontrol.ControlParticipant evaluates its outputs at
     # t_k + h (an addition) while the FMU counts periods, t_0 + k dt, as the master counts ticks;
     # the trajectory block sees the two times, an ulp apart. With the participant's output time
