@@ -32,6 +32,8 @@ def register(subparsers) -> None:
 
     validate = subparsers.add_parser("validate", help="check an FMU: FMPy's validation and spinexo's checks")
     validate.add_argument("fmu", help="FMU file, or builtin:NAME")
+    validate.add_argument("--as", dest="slot", choices=["plant", "torso", "sensors"],
+                          help="also check the interface of that slot (docs/interop.md)")
     validate.set_defaults(handler=validate_command)
 
     export = subparsers.add_parser("export-ssp", help="write the FMU part of a diagram as an SSP 1.0 file")
@@ -132,6 +134,11 @@ def show_command(args) -> int:
 
 def validate_command(args) -> int:
     problems = validate_fmu(args.fmu)
+    if args.slot:
+        from spinexo.cosim.fmu import resolve_fmu_path
+        from spinexo.interop.slots import check_slot
+
+        problems += check_slot(resolve_fmu_path(args.fmu, Path.cwd(), args.fmu), args.slot)
     if problems:
         print(f"{args.fmu}: {len(problems)} problem(s)")
         for problem in problems:

@@ -15,11 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
+from spinexo.cosim.fmu_checks import check_fmu_file
 from spinexo.cosim.participant import Participant, StepError
 from spinexo.cosim.signals import closest
 from spinexo.errors import SpinexoError
 
 _STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
+_ERROR, _FATAL = _STATUS.index("error"), _STATUS.index("fatal")
 _REAL = {"Real", "Float64"}
 _INTEGER = {"Integer", "Enumeration", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64"}
 
@@ -55,6 +57,7 @@ class FmuDescription:
     def __init__(self, path: Path, where: str):
         from fmpy import read_model_description
 
+        check_fmu_file(path, where)  # archive, schema, FMI version, binary, GUID: one clear message
         self.path = Path(path)
         self.where = where
         try:
@@ -178,6 +181,7 @@ class FmuParticipant(Participant):
         self._n_out = ctypes.c_size_t(len(self.outputs))
         self._messages: collections.deque[str] = collections.deque(maxlen=4)
         self._fmu = None
+        self._worst_status = 0  # FMI: after error only freeInstance is allowed, after fatal nothing
         self._unzip_dir: str | None = None
         self._time = 0.0
 
@@ -201,6 +205,7 @@ class FmuParticipant(Participant):
             self._messages.append(f"[{_STATUS[status] if status < len(_STATUS) else status}] {text}")
 
     def _failure(self, call: str, status: int, time: float) -> StepError:
+        self._worst_status = max(self._worst_status, status)
         label = _STATUS[status] if 0 <= status < len(_STATUS) else str(status)
         log = f"; FMU log: {' | '.join(self._messages)}" if self._messages else ""
         return StepError(self.name, f"{call} returned {label}{log}", time)
@@ -255,8 +260,9 @@ class FmuParticipant(Participant):
     def terminate(self) -> None:
         _FMI2_LOGS.pop(self.name.encode("utf-8"), None)
         fmu, self._fmu = self._fmu, None
-        if fmu is not None:
-            for call in (fmu.terminate, fmu.freeInstance):
+        if fmu is not None and self._worst_status < _FATAL:
+            calls = (fmu.terminate, fmu.freeInstance) if self._worst_status < _ERROR else (fmu.freeInstance,)
+            for call in calls:
                 try:
                     call()
                 except Exception:  # already failed; freeing is best effort

@@ -54,6 +54,8 @@ class ControlParticipant(Participant):
         self._feedthrough = self._structure(feedthrough)
         self._x = self._x0.copy()
         self._u = np.zeros(len(self.inputs))
+        self._start = 0.0
+        self._steps_done = 0
         self._time = 0.0
 
     def _structure(self, feedthrough: bool | None) -> dict[str, set[str]]:
@@ -68,7 +70,8 @@ class ControlParticipant(Participant):
         return {o: set(deps) for o, deps in self._feedthrough.items()}
 
     def setup(self, start_time: float) -> None:
-        self._time = start_time
+        self._start = self._time = start_time
+        self._steps_done = 0
         self._x = self._x0.copy()
 
     def set_inputs(self, values: np.ndarray) -> None:
@@ -93,7 +96,8 @@ class ControlParticipant(Participant):
                                      dtype=float).reshape(-1)
         except Exception as error:
             raise StepError(self.name, f"dynamics() raised {type(error).__name__}: {error}", time) from None
-        self._time = time + step
+        self._steps_done += 1
+        self._time = self._start + self._steps_done * step  # t0 + k h, never t += h
 
     def _rk4(self, time: float, step: float) -> np.ndarray:
         f = self.system.dynamics

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from spinexo.errors import SpinexoError
 from spinexo.interop.fmi_units import POSE_UNITS, TWIST_UNITS, WRENCH_UNITS, exponents
-from spinexo.interop.fmu_checks import check_fmu_file
+from spinexo.cosim.fmu_checks import check_fmu_file
 
 VARIABILITIES = ("continuous", "discrete")
 REAL_TYPES = ("Real", "Float64")

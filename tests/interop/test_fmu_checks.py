@@ -6,7 +6,7 @@ import pytest
 
 from spinexo.errors import SpinexoError
 from spinexo.fmus import available, fmu_path
-from spinexo.interop.fmu_checks import check_fmu_file
+from spinexo.cosim.fmu_checks import check_fmu_file
 from tests.interop.conftest import rewrite_fmu, sub_once
 
 
