@@ -77,10 +77,12 @@ class _Component:
         kind = spec.kind
         seed = diagram.experiment.seed
         if kind == "fmu":
-            from spinexo.cosim.fmu import FmuDescription, resolve_fmu_path
+            from spinexo.cosim.fmu import FmuDescription, expand_array_parameters, resolve_fmu_path
 
             path = resolve_fmu_path(spec.source, diagram.base_dir, spec.locate("fmu"))
             self.description = FmuDescription(path, spec.locate("fmu"))
+            spec = dataclasses.replace(spec, parameters=expand_array_parameters(
+                spec.parameters, self.description, spec.locate))
             self.inputs, self.outputs = self.description.inputs, self.description.outputs
             if seed is not None and "seed" in self.description.parameters:
                 spec = _seeded(spec, seed)

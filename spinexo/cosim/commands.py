@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
 from pathlib import Path
 
@@ -36,9 +37,11 @@ def register(subparsers) -> None:
                           help="also check the interface of that slot (docs/interop.md)")
     validate.set_defaults(handler=validate_command)
 
-    export = subparsers.add_parser("export-ssp", help="write the FMU part of a diagram as an SSP 1.0 file")
+    export = subparsers.add_parser("export-ssp", help="write a diagram as an SSP 1.0 file (controllers exported as FMUs)")
     export.add_argument("diagram", help="diagram file")
     export.add_argument("out", help="output .ssp file")
+    export.add_argument("--without-controllers", action="store_true",
+                        help="leave controller components out instead of exporting them as FMUs")
     _add_set(export)
     export.set_defaults(handler=export_command)
 
@@ -193,7 +196,12 @@ def export_command(args) -> int:
     from spinexo.cosim.ssp import export_ssp
 
     diagram = load_diagram(args.diagram, args.set)
-    left_out = export_ssp(diagram, args.out)
+    with tempfile.TemporaryDirectory() as folder:
+        if not args.without_controllers:
+            from spinexo.interop.export_fmu import diagram_with_controller_fmus
+
+            diagram = diagram_with_controller_fmus(diagram, folder)
+        left_out = export_ssp(diagram, args.out)
     print(f"wrote {args.out}")
     for item in left_out:
         print(f"  not in the SSP (not an FMU): {item}")

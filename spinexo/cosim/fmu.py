@@ -159,7 +159,6 @@ class FmuParticipant(Participant):
 
     def __init__(self, name: str, description: FmuDescription, inputs: list[str], outputs: list[str],
                  parameters: dict, where: str, locate=None):
-        parameters = expand_array_parameters(parameters, description, locate or (lambda f: f"{where}.{f}"))
         description.check(inputs, outputs, list(parameters), locate)
         self._locate = locate or (lambda field: f"{where}.{field}")
         self.name = name

@@ -136,3 +136,16 @@ def _plain(value):
     if hasattr(value, "tolist"):
         return value.tolist()
     return value
+
+
+def diagram_with_controller_fmus(diagram, folder: str | Path):
+    """The same diagram with every controller component exported (into ``folder``) and taken in
+    as an FMU, so that the whole closed loop goes into an SSP file."""
+    import dataclasses
+
+    components = dict(diagram.components)
+    for name, spec in diagram.components.items():
+        if spec.kind == "controller":
+            path = export_diagram_component(diagram, name, Path(folder) / f"{name}.fmu")
+            components[name] = dataclasses.replace(spec, kind="fmu", source=str(path), parameters={}, x0=None)
+    return dataclasses.replace(diagram, components=components)
