@@ -80,25 +80,44 @@ def test_a_step_of_several_periods_equals_that_many_single_steps(controller_fmu)
         double.terminate()
 
 
-def test_a_step_that_is_no_whole_number_of_periods_is_refused_with_a_message(controller_fmu, capsys):
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
+_REFUSED_STEP = """
+import sys
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
 
-    description = read_model_description(str(controller_fmu))
-    fmu = FMU2Slave(guid=description.guid, unzipDirectory=extract(str(controller_fmu)),
-                    modelIdentifier=description.coSimulation.modelIdentifier, instanceName="c")
-    fmu.instantiate(loggingOn=True)
-    fmu.setDebugLogging(True, [])  # pythonfmu forwards messages only with debug logging on
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
-    fmu.doStep(0.0, 2e-3)
-    with pytest.raises(Exception, match=r"status 2 \(discard\)"):
-        fmu.doStep(2e-3, 1.5e-3)
-    fmu.terminate()
-    fmu.freeInstance()
+path = sys.argv[1]
+description = read_model_description(path)
+fmu = FMU2Slave(guid=description.guid, unzipDirectory=extract(path),
+                modelIdentifier=description.coSimulation.modelIdentifier, instanceName="c")
+fmu.instantiate(loggingOn=True)
+fmu.setDebugLogging(True, [])  # pythonfmu forwards messages only with debug logging on
+fmu.setupExperiment(startTime=0.0)
+fmu.enterInitializationMode()
+fmu.exitInitializationMode()
+fmu.doStep(0.0, 2e-3)
+try:
+    fmu.doStep(2e-3, 1.5e-3)
+except Exception as error:
+    print("refused:", error)
+fmu.terminate()
+fmu.freeInstance()
+"""
+
+
+def test_a_step_that_is_no_whole_number_of_periods_is_refused_with_a_message(controller_fmu):
+    """In a fresh process. Inside the whole test session, after other FMPy instances of
+    pythonfmu FMUs came and went, this instance's log message was lost in one CI run and its
+    doStep crashed the process in another: pythonfmu's binary seems to keep a logger from an
+    earlier instance (not proven; its C++ sources are not in the wheel)."""
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-c", _REFUSED_STEP, str(controller_fmu)],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert "refused:" in run.stdout and "status 2 (discard)" in run.stdout
     assert ("controller impedance: communication step 0.0015 s is not a whole number of controller "
-            "periods (dt = 0.001 s)") in capsys.readouterr().out
+            "periods (dt = 0.001 s)") in run.stdout
 
 
 def test_export_a_diagram_component_with_its_robot_file(tmp_path, capsys):
