@@ -396,12 +396,15 @@ def _fmi2_callbacks():
 
     fmpy's native logger proxy (which formats the variadic message) keeps one Python logger
     per process, so the routing happens here; messages of instances that are not ours are
-    printed the way fmpy prints them.
+    printed the way fmpy prints them. Anything else in the process that calls addLoggerProxy
+    (fmpy.simulate_fmu with a logger, say) replaces that one logger, and may let it be freed;
+    so the proxy is pointed at our router again at every instantiation.
     """
+    from fmpy.logging import addLoggerProxy
+
     if not _FMI2_CALLBACKS:
         from fmpy.fmi1 import printLogMessage
         from fmpy.fmi2 import defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
-        from fmpy.logging import addLoggerProxy
 
         def route(env, instance, status, category, message):
             sink = _FMI2_LOGS.get(instance)
@@ -414,8 +417,8 @@ def _fmi2_callbacks():
         callbacks.logger = fmi2CallbackLoggerTYPE(route)
         callbacks.allocateMemory = defaultCallbacks.allocateMemory
         callbacks.freeMemory = defaultCallbacks.freeMemory
-        addLoggerProxy(ctypes.byref(callbacks))
         _FMI2_CALLBACKS.append(callbacks)
+    addLoggerProxy(ctypes.byref(_FMI2_CALLBACKS[0]))
     return _FMI2_CALLBACKS[0]
 
 

@@ -13,6 +13,9 @@ from fmpy import calloc, free
 from fmpy.logging import addLoggerProxy
 
 
+_PROXIED_CALLBACKS: list = []
+
+
 class Slave:
     """Open with ``Slave(path)``; ``start(params)`` instantiates and enters initialisation."""
 
@@ -29,6 +32,9 @@ class Slave:
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         addLoggerProxy(byref(self._callbacks))
+        # fmpy's native proxy keeps this logger as the process's one Python logger: it must
+        # outlive the slave, or a later FMU message in the session calls freed memory.
+        _PROXIED_CALLBACKS.append(self._callbacks)
         self.time = 0.0
 
     def _log(self, component, instance_name, status, category, message):
