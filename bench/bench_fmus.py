@@ -12,7 +12,6 @@ from results_file import append, heading  # bench/results_file.py
 
 import statistics
 import time
-from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description

@@ -22,14 +22,14 @@ from spinexo.blocks.aidc import error_dynamics, lyapunov_matrix
 from spinexo.blocks.core import DEFAULT_DT
 from spinexo.blocks.pose_estimator import low_pass_coefficient
 from spinexo.experiments import metrics
-from spinexo.experiments.analysis import Finding, ScenarioReport, orientation_deg, panel_of, position_mm
+from spinexo.experiments.analysis import (MM_PER_M, Finding, ScenarioReport, orientation_deg, panel_of,
+                                          position_mm)
 from spinexo.experiments.identifiability import accelerations, excitation, relative_gram
-from spinexo.experiments.plots import Panel, figure
+from spinexo.experiments.plots import figure
 from spinexo.experiments.runs import Variant, VariantRun
 from spinexo.model import SGP, THETA_NAMES
 
 DIAGRAM = "aidc.toml"
-MM_PER_M = 1e3
 PAPER_TABLE_II = {"m_p": (0.502, 0.516, 3.0), "m_piston": (0.0475, 0.0280, 41.0),
                   "m_cylinder": (0.0475, 0.0481, 1.0)}
 MASSES = [0, 4, 5]                    # m_p, m_cylinder, m_piston in theta

@@ -141,6 +141,20 @@ def forward_kinematics(lengths, guess, base_joints, platform_joints, tol, max_it
 
 
 @njit(cache=True)
+def _leg_coefficients(theta, length, length_rate, c1, cp2):
+    """The scalars of one leg's terms (Taghirad ch. 5, facts.md section 2), c2 = l - c_p2:
+    m2, I_xx / l^2 + m_c, (2 / l) m_co l_dot, m2 c_p2 / l^2 and m_g, with
+    m_c = (m1 c1^2 + m2 c2^2) / l^2, m_g = (m1 c1 + m2 c2) / l, m_co = m2 c2 / l - I_xx / l^2 - m_c.
+    All are linear in theta = [..., m1, m2, I_xx]."""
+    m1, m2, i_xx = theta[4], theta[5], theta[6]
+    c2 = length - cp2
+    m_c = (m1 * c1 * c1 + m2 * c2 * c2) / length ** 2
+    m_g = (m1 * c1 + m2 * c2) / length
+    m_co = m2 * c2 / length - i_xx / length ** 2 - m_c
+    return m2, i_xx / length ** 2 + m_c, (2.0 / length) * m_co * length_rate, m2 * cp2 / length ** 2, m_g
+
+
+@njit(cache=True)
 def _accumulate_leg(M, C, G, theta, s, rb, length, length_rate, v_b, omega, c1, cp2, gravity):
     """Add one leg's J_i^T M_i J_i, J_i^T (M_i J_i_dot + C_i J_i), J_i^T G_i (paper eqs. 2-4).
 
@@ -154,14 +168,7 @@ def _accumulate_leg(M, C, G, theta, s, rb, length, length_rate, v_b, omega, c1, 
     With B = [R b_i x], J_i = [I, -B], J_i_dot = [0, D], D = -[w x] B + B [w x], and B^T = -B,
     J_i^T A = [A; B A], which the accumulation below uses blockwise.
     """
-    m1, m2, i_xx = theta[4], theta[5], theta[6]
-    c2 = length - cp2
-    m_c = (m1 * c1 * c1 + m2 * c2 * c2) / length ** 2
-    m_g = (m1 * c1 + m2 * c2) / length
-    m_co = m2 * c2 / length - i_xx / length ** 2 - m_c
-    transverse = i_xx / length ** 2 + m_c
-    coriolis = (2.0 / length) * m_co * length_rate
-    slide = m2 * cp2 / length ** 2
+    m2, transverse, coriolis, slide, m_g = _leg_coefficients(theta, length, length_rate, c1, cp2)
     p_vb = v_b - (s @ v_b) * s
     s_g = s @ gravity
     M_leg = np.empty((3, 3))
@@ -232,23 +239,35 @@ def dynamics(pose, twist, theta, base_joints, platform_joints, cyl_com, piston_c
 def regressor(pose, twist, acc, base_joints, platform_joints, cyl_com, piston_com, gravity):
     """Y(X, X_dot, X_ddot) with Y @ theta = M X_ddot + C X_dot + G (paper eqs. (16), (24)).
 
-    The dynamics are linear in theta, so column k is the left-hand side evaluated with the unit
-    parameter vector e_k; the first four parameters only enter the platform terms, the last
-    three only the leg terms (paper eq. (24): y = [y_p, y_1 ... y_6]).
+    Column by column, as forces rather than matrices (the dynamics are linear in theta):
+    platform (y_p of eq. (24)): m_p -> [v_dot - g; 0]; I_p,kk -> [0; r_k (r_k . w_dot) +
+    w x r_k (r_k . w)] with r_k the k-th axis of the platform in the base frame. Leg i (y_i):
+    the joint's velocity v_B = J_i twist and acceleration a_B = J_i acc + J_i_dot twist give the
+    leg's force f = M_i a_B + C_i v_B + G_i for a unit m1, m2 or I_xx, and J_i^T f = [f; B f].
     """
     R = rotation(pose[3], pose[4], pose[5])
     lengths, units, rb = leg_vectors(pose, base_joints, platform_joints)
-    Y = np.empty((6, N_THETA))
+    v, omega, v_dot, w_dot = twist[:3], twist[3:], acc[:3], acc[3:]
+    Y = np.zeros((6, N_THETA))
+    Y[:3, 0] = v_dot - gravity
+    for k in range(3):
+        axis = R[:, k]
+        Y[3:, 1 + k] = axis * (axis @ w_dot) + np.cross(omega, axis) * (axis @ omega)
     unit = np.zeros(N_THETA)
-    for k in range(N_THETA):
-        unit[:] = 0.0
-        unit[k] = 1.0
-        M = np.zeros((6, 6))
-        C = np.zeros((6, 6))
-        G = np.zeros(6)
-        if k < 4:
-            _add_platform(M, C, G, unit, R, twist[3:], gravity)
-        else:
-            _add_legs(M, C, G, unit, twist, lengths, units, rb, cyl_com, piston_com, gravity)
-        Y[:, k] = small_matvec(M, acc) + small_matvec(C, twist) + G
+    for i in range(N_LEGS):
+        s = units[i]
+        v_b = v + np.cross(omega, rb[i])
+        # a_B = v_dot + w_dot x R b_i + w x (w x R b_i)
+        a_b = v_dot + np.cross(w_dot, rb[i]) + np.cross(omega, np.cross(omega, rb[i]))
+        s_a, s_v, s_g = s @ a_b, s @ v_b, s @ gravity
+        p_a, p_v, p_g = a_b - s_a * s, v_b - s_v * s, gravity - s_g * s
+        for k in range(4, N_THETA):
+            unit[:] = 0.0
+            unit[k] = 1.0
+            m2, transverse, coriolis, slide, m_g = _leg_coefficients(unit, lengths[i], s_v,
+                                                                     cyl_com[i], piston_com[i])
+            force = (m2 * s_a * s + transverse * p_a + coriolis * p_v + slide * (p_v @ v_b) * s
+                     - m_g * p_g - m2 * s_g * s)
+            Y[:3, k] += force
+            Y[3:, k] += np.cross(rb[i], force)
     return Y
