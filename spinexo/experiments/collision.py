@@ -30,16 +30,16 @@ def analyse(runs: dict[str, VariantRun], out: Path, paper_contact_time: float = 
         start = metrics.contact_start(run.time, np.linalg.norm(contact_force(run), axis=1))
         table[label] = interaction_metrics(run, start)
     contact = table["impedance"]["contact_start_s"]
-    runs = {label: run for label, run in runs.items() if label != PAPER_GAINS}  # unstable: in the table only
+    shown = {label: run for label, run in runs.items() if label != PAPER_GAINS}  # unstable: in the table only
     figures = [
         figure(out / "collision_position_error.png", "Position error (cf. paper Fig. 7)",
-               [panel_of(runs, "position error [mm]", ("x", "y", "z"), position_mm, contact)]),
+               [panel_of(shown, "position error [mm]", ("x", "y", "z"), position_mm, contact)]),
         figure(out / "collision_orientation_error.png", "Orientation error (cf. paper Fig. 8)",
-               [panel_of(runs, "orientation error [deg]", ("alpha", "beta", "gamma"), orientation_deg, contact)]),
+               [panel_of(shown, "orientation error [deg]", ("alpha", "beta", "gamma"), orientation_deg, contact)]),
         figure(out / "collision_forces.png", "Task-space forces (cf. paper Fig. 9)",
-               [panel_of(runs, "controller wrench F [N]", ("F_x", "F_y", "F_z"),
+               [panel_of(shown, "controller wrench F [N]", ("F_x", "F_y", "F_z"),
                            lambda r: r.columns("controller.F", 3), contact),
-                panel_of(runs, "contact force on the platform [N]", ("x", "y", "z"), contact_force, contact)]),
+                panel_of(shown, "contact force on the platform [N]", ("x", "y", "z"), contact_force, contact)]),
     ]
     findings = _findings(table, paper_contact_time)
     return ScenarioReport("collision", "Collision with a stiff obstacle (paper Figs. 7-9)", table, figures, findings)

@@ -251,7 +251,7 @@ def regressor(pose, twist, acc, base_joints, platform_joints, cyl_com, piston_co
     Y = np.zeros((6, N_THETA))
     Y[:3, 0] = v_dot - gravity
     for k in range(3):
-        axis = R[:, k]
+        axis = np.ascontiguousarray(R[:, k])
         Y[3:, 1 + k] = axis * (axis @ w_dot) + np.cross(omega, axis) * (axis @ omega)
     unit = np.zeros(N_THETA)
     for i in range(N_LEGS):
