@@ -67,6 +67,16 @@ def make_block(name: str, *, inputs: list[str], outputs: list[str], states: list
     return block
 
 
+def make_step_block(name: str, *, inputs: list[str], outputs: list[str], states: list[str],
+                    step_fn, dt: float = DEFAULT_DT) -> control.NonlinearIOSystem:
+    """A stateful block whose output and next state come from one computation:
+    ``step_fn(t, x, u) -> (y, x_next)``, evaluated once per ``(t, x, u)`` (see ``memo_last``)."""
+    step = memo_last(step_fn)
+    return make_block(name, inputs=inputs, outputs=outputs, states=states,
+                      output_fn=lambda t, x, u: step(t, x, u)[0],
+                      update_fn=lambda t, x, u: step(t, x, u)[1], dt=dt)
+
+
 def memo_last(fn):
     """Remember ``fn(t, x, u)`` for the last arguments.
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_block, memo_last, names
+from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_step_block, names
 from spinexo.blocks.model_terms import ModelTerms
 from spinexo.blocks.tracking import LAW_OUTPUTS, theta_estimate
 
@@ -41,7 +41,6 @@ def joint_pid(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "joint_p
     reader.finish()
     bound = np.where(K_i > 0, limit / np.where(K_i > 0, K_i, 1.0), 0.0)
 
-    @memo_last
     def law(t, x, u):
         q, X, V, X_d, V_d = u[0:6], u[6:12], u[12:18], u[18:24], u[24:30]
         J = model.jacobian(X)
@@ -54,6 +53,5 @@ def joint_pid(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "joint_p
             F = F + model.dynamics(X, np.zeros(6), theta)[2]
         return np.concatenate((F, theta)), integral
 
-    return make_block(name, inputs=INPUTS, outputs=LAW_OUTPUTS, states=STATES,
-                      output_fn=lambda t, x, u: law(t, x, u)[0],
-                      update_fn=lambda t, x, u: law(t, x, u)[1], dt=dt)
+    return make_step_block(name, inputs=INPUTS, outputs=LAW_OUTPUTS, states=STATES,
+                           step_fn=law, dt=dt)

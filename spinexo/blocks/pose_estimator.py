@@ -28,7 +28,7 @@ import math
 import numpy as np
 from numba import njit
 
-from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_block, memo_last, names
+from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_step_block, names
 from spinexo.blocks.model_terms import ModelTerms
 from spinexo.model import kernels
 
@@ -95,10 +95,8 @@ def pose_estimator(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "po
     reader.finish()
     geometry = (model.base_joints, model.platform_joints)
 
-    @memo_last
     def step(t, x, u):
         return estimate(x, u, initial, a_v, a_a, dt, tol, max_iter, *geometry)
 
-    return make_block(name, inputs=INPUTS, outputs=OUTPUTS, states=STATES,
-                      output_fn=lambda t, x, u: step(t, x, u)[0],
-                      update_fn=lambda t, x, u: step(t, x, u)[1], dt=dt)
+    return make_step_block(name, inputs=INPUTS, outputs=OUTPUTS, states=STATES,
+                           step_fn=step, dt=dt)

@@ -31,7 +31,7 @@ import math
 import numpy as np
 from numba import njit
 
-from spinexo.blocks.core import DEFAULT_DT, DEG, MM, ParamReader, make_block, memo_last, names
+from spinexo.blocks.core import DEFAULT_DT, DEG, MM, ParamReader, make_step_block, names
 from spinexo.blocks.model_terms import ModelTerms
 
 INPUTS = names("duty_cmd", 6) + names("q_meas", 6) + names("f_meas", 6) + names("X_hat", 6) + \
@@ -115,10 +115,8 @@ def supervisor(model: ModelTerms | None = None, *, dt: float = DEFAULT_DT,
     settings = (force_limit, lower, upper, v_limit, w_limit, frozen_samples, frozen_min_duty,
                 ramp_step)
 
-    @memo_last
     def step(t, x, u):
         return supervise(x, u, *settings)
 
-    return make_block(name, inputs=INPUTS, outputs=OUTPUTS, states=STATES,
-                      output_fn=lambda t, x, u: step(t, x, u)[0],
-                      update_fn=lambda t, x, u: step(t, x, u)[1], dt=dt)
+    return make_step_block(name, inputs=INPUTS, outputs=OUTPUTS, states=STATES,
+                           step_fn=step, dt=dt)

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_block, memo_last, names
+from spinexo.blocks.core import DEFAULT_DT, ParamReader, make_step_block, names
 from spinexo.blocks.model_terms import ModelTerms
 from spinexo.model import kernels
 
@@ -55,10 +55,8 @@ def wrench_to_duty(model: ModelTerms, *, dt: float = DEFAULT_DT, name: str = "wr
     step = rate_limit * dt if math.isfinite(rate_limit) else math.inf
     settings = (max_force, saturation, step, model.base_joints, model.platform_joints)
 
-    @memo_last
     def convert(t, x, u):
         return to_duty(x, u, *settings)
 
-    return make_block(name, inputs=INPUTS, outputs=OUTPUTS, states=STATES,
-                      output_fn=lambda t, x, u: convert(t, x, u)[0],
-                      update_fn=lambda t, x, u: convert(t, x, u)[1], dt=dt)
+    return make_step_block(name, inputs=INPUTS, outputs=OUTPUTS, states=STATES,
+                           step_fn=convert, dt=dt)
