@@ -74,3 +74,16 @@ def test_missing_file_and_bad_toml(tmp_path):
     bad.write_text("name = ")
     with pytest.raises(SpinexoError, match="bad.toml: not valid TOML"):
         SGP.from_file(bad)
+
+
+def test_shipped_design_is_the_documented_optimum(sgp):
+    """Re-running the design's optimisation from the shipped numbers finds nothing better than
+    a 1 % lower worst condition number, and keeps the 3.5 mm stroke margin."""
+    from spinexo.model.design import STROKE_MARGIN, evaluate, optimise
+
+    p = sgp.params
+    mid, half = p.retracted_length + p.stroke / 2, p.stroke / 2
+    shipped_margin, shipped_condition = evaluate(DesignChoice(), mid, half)
+    margin, condition = evaluate(optimise(mid, half, DesignChoice()), mid, half)
+    assert shipped_margin > STROKE_MARGIN - 1e-6 and margin > STROKE_MARGIN - 1e-6
+    assert 0.99 * shipped_condition <= condition <= shipped_condition
