@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import tempfile
 import time
 from pathlib import Path
@@ -22,6 +23,8 @@ def register(subparsers) -> None:
                      help="stepping algorithm (default: the diagram's experiment.algorithm)")
     run.add_argument("--hardware", default=None, metavar="udp://HOST:PORT",
                      help="replace the diagram's hardware group by the cRIO (or its emulator) at this address")
+    run.add_argument("--rt-priority", type=int, default=0, metavar="N",
+                     help="run under SCHED_FIFO priority N, as a lab host would against the cRIO (Linux)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     run.set_defaults(handler=run_command)
 
@@ -56,6 +59,11 @@ def run_command(args) -> int:
     from spinexo.cosim.run import RunOptions, run_diagram
 
     diagram = load_diagram(args.diagram, args.set)
+    if args.rt_priority:
+        from spinexo.hil.commands import set_realtime_priority
+
+        set_realtime_priority(args.rt_priority, "run --rt-priority")
+        gc.freeze()  # collections then skip everything allocated before the loop
     out = Path(args.out) if args.out else Path("results") / diagram.name
     bar = None
     progress = None

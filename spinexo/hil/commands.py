@@ -120,13 +120,12 @@ def run_emulator(args) -> int:
     return 0
 
 
-def set_realtime_priority(priority: int) -> None:
+def set_realtime_priority(priority: int, where: str = "crio-emulator --rt-priority") -> None:
     """SCHED_FIFO for this process (Linux), as a lab host or the cRIO's timed loop would run."""
     try:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     except (AttributeError, OSError, ValueError) as error:
-        raise SpinexoError(f"cannot set SCHED_FIFO priority {priority}: {error}",
-                           "crio-emulator --rt-priority") from None
+        raise SpinexoError(f"cannot set SCHED_FIFO priority {priority}: {error}", where) from None
 
 
 def run_check_command(args) -> int:
